@@ -1,0 +1,45 @@
+# Everything a newcomer needs, from the package registries. `make test` is the test command.
+PY ?= python3
+VENV := .venv
+VENV50 := .venv50
+VENVTRAIN := .venv-train
+DATA ?= ../shared/datasets/bandai-namco-research-motion
+CACHE ?= $(HOME)/.cache/text2motion
+BIN := $(VENV)/bin/python
+
+.PHONY: setup setup-train test demo extension dataset bench clean
+
+setup: $(VENV)/.stamp $(VENV50)/.stamp
+
+# A stamp per environment, remade only when its requirements change: setup is quick when done.
+$(VENV)/.stamp: requirements/run.txt
+	test -x $(VENV)/bin/python || $(PY) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r requirements/run.txt
+	touch $@
+
+$(VENV50)/.stamp: requirements/blender50.txt
+	test -x $(VENV50)/bin/python || $(PY) -m venv $(VENV50)
+	$(VENV50)/bin/pip install -q --disable-pip-version-check -r requirements/blender50.txt
+	touch $@
+
+# torch lives here only: nothing that runs or tests the add-on needs it.
+setup-train: $(VENVTRAIN)/.stamp
+$(VENVTRAIN)/.stamp: requirements/train.txt
+	test -x $(VENVTRAIN)/bin/python || $(PY) -m venv $(VENVTRAIN)
+	$(VENVTRAIN)/bin/pip install -q --disable-pip-version-check -r requirements/train.txt
+	touch $@
+
+test: setup
+	$(BIN) -m pytest -q tests
+
+extension: setup
+	$(BIN) tools/build_extension.py --out dist
+
+demo: setup extension
+	$(BIN) tools/demo.py --data $(DATA) --out out/demo
+
+dataset: setup
+	$(BIN) -m core.dataset build --data $(DATA) --cache $(CACHE)
+
+clean:
+	rm -rf dist out .pytest_cache

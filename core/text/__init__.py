@@ -1,0 +1,1 @@
+"""Text: decomposition into parts and periods, kinematic descriptions, captions, encoder."""

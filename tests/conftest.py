@@ -1,0 +1,38 @@
+"""Shared test fixtures: where the real data is, and small helpers to find clips in it."""
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+DATA = Path(os.environ.get("MOTION_DATA", ROOT.parent / "shared" / "datasets" /
+                           "bandai-namco-research-motion"))
+
+
+def bandai_files(dataset=2, content=None, style=None):
+    """Sorted real BVH files (.bvh.xz) of one Bandai dataset, filtered by content/style."""
+    folder = DATA / f"Bandai-Namco-Research-Motiondataset-{dataset}" / "data"
+    files = sorted(folder.glob(f"dataset-{dataset}_*.bvh.xz"))
+    out = []
+    for f in files:
+        _, c, s, _ = _split(f.name)
+        if (content is None or c == content) and (style is None or s == style):
+            out.append(f)
+    return out
+
+
+def _split(name):
+    stem = name[:-len(".bvh.xz")]
+    prefix, rest = stem.split("_", 1)
+    content, style, num = rest.rsplit("_", 2)
+    return prefix, content, style, num
+
+
+@pytest.fixture(scope="session")
+def data_dir():
+    if not DATA.is_dir():
+        pytest.skip(f"real data not found at {DATA}")
+    return DATA
