@@ -72,14 +72,18 @@ def forward_rotations(rotations):
 
 
 def forward_kinematics(root_translation, rotations, offsets=REST_OFFSETS):
-    """World joint positions (T, 22, 3). Vectorised over time, one pass over the joints."""
+    """World joint positions (T, 22, 3). Vectorised over time, one pass over the joints;
+    rotation matrices are faster than chained quaternion products here."""
     T = rotations.shape[0]
-    g = forward_rotations(rotations)
+    local = Q.to_matrix(rotations)
+    world = np.empty_like(local)
+    world[:, 0] = local[:, 0]
     pos = np.empty((T, NUM_JOINTS, 3))
     pos[:, 0] = root_translation
     for j in range(1, NUM_JOINTS):
         p = PARENTS[j]
-        pos[:, j] = pos[:, p] + Q.rotate(g[:, p], np.broadcast_to(offsets[j], (T, 3)))
+        world[:, j] = world[:, p] @ local[:, j]
+        pos[:, j] = pos[:, p] + world[:, p] @ offsets[j]
     return pos
 
 

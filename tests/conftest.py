@@ -34,5 +34,8 @@ def _split(name):
 @pytest.fixture(scope="session")
 def data_dir():
     if not DATA.is_dir():
+        # CI always has shared/ beside the clone: a missing dataset there is a failure.
+        if os.environ.get("CI"):
+            pytest.fail(f"real data not found at {DATA}")
         pytest.skip(f"real data not found at {DATA}")
     return DATA
