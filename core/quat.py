@@ -106,9 +106,9 @@ def angle(q):
 
 
 def angle_between(a, b):
-    """Angle in radians between the rotations a and b."""
-    d = np.abs(np.sum(a * b, axis=-1))
-    return 2.0 * np.arccos(np.clip(d, 0.0, 1.0))
+    """Angle in radians between the rotations a and b (atan2 form: exact 0 for equal ones)."""
+    d = mul(conj(a), b)
+    return 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0]))
 
 
 def make_continuous(q, axis=0):

@@ -1,0 +1,209 @@
+"""The extension in real Blender (bpy 4.5 and 5.0, background mode, fresh user resources):
+manifest validation, build, install + enable, operators, exact pose check, read-back, bad
+input, disable. Each bpy runs in its own subprocess (tests/blender_scripts/extension_check.py)."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from core import quat as Q
+from core.motion import load_npz, rest_motion, save_npz
+from core.skeleton import JOINT_INDEX, JOINTS, rest_positions, scaled_offsets
+
+sys.path.insert(0, str(ROOT / "tools"))
+import build_extension  # noqa: E402
+
+PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
+SCRIPT = ROOT / "tests" / "blender_scripts" / "extension_check.py"
+MM = 1e-3
+
+
+def synthetic_motion(T=12):
+    """Known answer: left elbow bent 90 degrees about +Z at frame 0 (forearm points forward, -Y),
+    the pelvis moving and turning; the other joints get seeded small rotations."""
+    m = rest_motion(T)
+    rng = np.random.default_rng(0)
+    axes = rng.normal(size=(T, 22, 3))
+    m.rotations = Q.from_axis_angle(axes, rng.uniform(0.0, 0.6, size=(T, 22)))
+    m.rotations[0] = Q.IDENTITY
+    m.rotations[:, JOINT_INDEX["left_elbow"]] = Q.from_axis_angle([0.0, 0.0, 1.0],
+                                                                  np.full(T, -np.pi / 2))
+    m.rotations[:, 0] = Q.from_yaw(np.linspace(0.0, 2.5, T))
+    m.root_translation = m.root_translation + np.linspace(0, 1, T)[:, None] * [0.4, -0.8, -0.1]
+    return m
+
+
+def test_synthetic_answer_is_known():
+    pos = synthetic_motion().positions()
+    elbow, wrist = pos[0, JOINT_INDEX["left_elbow"]], pos[0, JOINT_INDEX["left_wrist"]]
+    np.testing.assert_allclose(wrist - elbow, [0.0, -0.25, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("version", sorted(PYTHONS))
+def test_manifest_validates(version):
+    """Blender's own validator, from the bpy wheel of each supported Blender."""
+    if not PYTHONS[version].exists():
+        pytest.skip(f"{PYTHONS[version]} missing (run `make setup`)")
+    r = subprocess.run([str(PYTHONS[version]), str(ROOT / "tools" / "build_extension.py"),
+                        "--check"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "Success" in r.stdout
+
+
+def test_manifest_validator_rejects_broken_manifest(tmp_path):
+    text = (ROOT / "blender_manifest.toml").read_text()
+    text = text.replace('type = "add-on"', 'type = "plugin"')
+    (tmp_path / "blender_manifest.toml").write_text(text)
+    (tmp_path / "__init__.py").write_text("")
+    ok, msg = build_extension.validate(tmp_path)
+    assert not ok and "type" in msg
+
+
+@pytest.fixture(scope="session")
+def extension_zip(tmp_path_factory):
+    zips = build_extension.build(tmp_path_factory.mktemp("dist"))
+    assert len(zips) == 1
+    import zipfile
+    names = zipfile.ZipFile(zips[0]).namelist()
+    assert "blender_manifest.toml" in names and "addon/operators.py" in names
+    assert "core/motion.py" in names
+    shipped_by_mistake = [n for n in names
+                          if n.startswith(("tests/", "tools/", ".venv")) or "__pycache__" in n]
+    assert not shipped_by_mistake
+    return zips[0]
+
+
+@pytest.fixture(scope="session")
+def motion_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("motion")
+    m = synthetic_motion()
+    save_npz(m, d / "bent_elbow.npz")
+    keys = dict(np.load(d / "bent_elbow.npz"))
+    keys["root_translation"][3, 1] = np.nan
+    np.savez(d / "nan.npz", **keys)
+    return m, d / "bent_elbow.npz", d / "nan.npz"
+
+
+@pytest.fixture(scope="session", params=sorted(PYTHONS))
+def blender_run(request, extension_zip, motion_files, tmp_path_factory):
+    python = PYTHONS[request.param]
+    if not python.exists():
+        pytest.skip(f"{python} missing (run `make setup`)")
+    out = tmp_path_factory.mktemp(f"bpy{request.param}")
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
+    _, npz, nan_npz = motion_files
+    r = subprocess.run([str(python), str(SCRIPT), extension_zip, str(npz), str(nan_npz), str(out)],
+                       env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    result = json.loads((out / "result.json").read_text())
+    assert result["blender"].startswith(request.param)
+    return result, out
+
+
+def test_installs_enables_and_registers(blender_run):
+    result, out = blender_run
+    assert result["enabled"], result
+    assert all(result["registered"].values()), result["registered"]
+    assert result["module_file"].startswith(result["user_resources"])
+
+
+def test_disable_unregisters(blender_run):
+    result, _ = blender_run
+    assert result["disabled"]
+    assert not any(result["registered_after"].values()), result["registered_after"]
+
+
+def test_create_and_import(blender_run):
+    result, _ = blender_run
+    assert result["create"] == ["FINISHED"] and result["import"] == ["FINISHED"]
+    assert result["import_fbx"] == ["FINISHED"]
+    assert sorted(result["bones"]) == sorted(JOINTS)
+    assert result["fbx_map"] == "m_avg_L_Wrist"
+    # An armature that is not SMPL: one line naming the closest spelling and what it lacks.
+    assert result["not_smpl"].startswith("not an SMPL armature: closest spelling 'smpl-addon'")
+    assert "left_knee" in result["not_smpl"] and "pelvis" not in result["not_smpl"]
+    assert result["action"]["name"] == "bent_elbow"
+    assert result["action"]["motion_source"].endswith("bent_elbow.npz")
+    assert result["action"]["slot_bound"]
+
+
+def test_height_scales_rest_pose(blender_run):
+    result, _ = blender_run
+    np.testing.assert_allclose(result["short_heads"], rest_positions(scaled_offsets(1.6)),
+                               atol=1e-6)
+    assert np.max(result["short_heads"], axis=0)[2] < 1.6
+
+
+def test_pose_matches_core_fk(blender_run, motion_files):
+    """Evaluated world bone heads equal core FK within 1 mm at every frame: on the SMPL rig
+    at the origin, and on a Y-up FBX-spelled rig whose object is moved to (1, 2, 0) and turned
+    90 degrees about Z (the motion plays in the object's frame)."""
+    result, out = blender_run
+    fk = motion_files[0].positions()
+    turn = Q.from_axis_angle([0.0, 0.0, 1.0], np.pi / 2)
+    expected = {"SMPL": fk, "FBX": Q.rotate(turn, fk) + [1.0, 2.0, 0.0]}
+    heads = np.load(out / "heads.npz")
+    for rig in ("SMPL", "FBX"):
+        assert heads[rig].shape == fk.shape
+        err = np.abs(heads[rig] - expected[rig]).max()
+        assert err < MM, f"{rig}: {err * 1000:.3f} mm"
+    # The FBX rig's data is Y-up: contract axes reach it by a quarter turn about X.
+    np.testing.assert_allclose(result["fbx_axes"], Q.from_axis_angle([1, 0, 0], -np.pi / 2),
+                               atol=1e-9)
+
+
+def test_action_reads_back(blender_run, motion_files):
+    result, out = blender_run
+    m = motion_files[0]
+    for name in ("readback.npz", "readback_fbx.npz"):
+        back = load_npz(out / name)
+        assert back.num_frames == m.num_frames and back.fps == m.fps
+        np.testing.assert_allclose(back.root_translation, m.root_translation, atol=1e-5)
+        assert np.degrees(Q.angle_between(back.rotations, m.rotations)).max() < 0.01
+        np.testing.assert_allclose(back.offsets, m.offsets, atol=1e-5)
+
+
+@pytest.mark.parametrize("case", ["missing", "nan", "no_armature"])
+def test_bad_input_cancels_and_changes_nothing(blender_run, case):
+    result, _ = blender_run
+    bad = result["bad"][case]
+    assert bad["status"] == "RuntimeError", bad       # an ERROR report raises in Python
+    assert bad["unchanged"], bad
+    word = {"missing": "not found", "nan": "root_translation", "no_armature": "NoSuchObject"}[case]
+    assert word in bad["message"]
+
+
+def test_demo_renders_a_real_clip(data_dir, tmp_path):
+    """`make demo` end to end on the real wave clip (small renders): PNGs, sheet, .blend."""
+    r = subprocess.run([str(PYTHONS["4.5"]), str(ROOT / "tools" / "demo.py"), "--data",
+                        str(data_dir), "--out", str(tmp_path), "--frames", "2", "--size",
+                        "160x120"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    pngs = sorted(tmp_path.glob("frame_*.png"))
+    assert len(pngs) == 2
+    sizes = {p.name: _png_size(p) for p in pngs + [tmp_path / "contact_sheet.png"]}
+    assert sizes["contact_sheet.png"] == (320, 120)
+    assert all(sizes[p.name] == (160, 120) for p in pngs)
+    assert (tmp_path / "demo.blend").stat().st_size > 0
+    assert not list(tmp_path.glob("*.blend1"))
+    assert load_npz(tmp_path / "dataset-2_wave-right-hand_normal_001.npz").num_frames > 100
+
+
+def test_demo_bad_clip_is_one_error_line(tmp_path):
+    r = subprocess.run([str(PYTHONS["4.5"]), str(ROOT / "tools" / "demo.py"), "--clip",
+                        "missing.bvh", "--out", str(tmp_path / "demo")], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1].startswith("error: ")
+    assert "missing.bvh" in r.stderr
+    assert not (tmp_path / "demo").exists()
+
+
+def _png_size(path):
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
