@@ -1,0 +1,448 @@
+"""The caption vocabulary: the ONE place for the words that describe motion, per body part.
+
+Training captions (core.text.captions) and the decomposer (core.text.decompose) both build their
+per-part texts from these tables, so what the decomposer says at run time is the kind of phrase
+the model was trained on. Names below are stable; add entries, do not rename.
+
+Tables
+- ``IDLE[part]``: the text of a part that does nothing (never empty).
+- ``ACTIONS[action]``: canonical action -> how it moves the body:
+    ``"moves"``  {role: template}  parts the action drives (they win over other texts);
+    ``"also"``   {role: template}  parts it moves as a side effect (arm swing while walking,
+                 the support leg of a kick); they only fill parts nothing else drives;
+    ``"side"``   default side for a sided action ("right", "left", "both") or None;
+    ``"limb"``   the sided role the side applies to ("arm" or "leg");
+    ``"direction"`` default direction text ("forward", "") for ``{direction}``;
+    ``"weight"`` relative duration (1.0 is about two seconds).
+  Roles: ``arm``/``leg`` (the sided limb, both limbs for side "both"), ``other_arm``/``other_leg``
+  (the opposite limb; nothing for "both"), ``arms``/``legs`` (both), ``head``, ``torso``,
+  ``trajectory``. Template fields: ``{the_hand} {the_arm} {the_leg} {the_foot}`` ("the left
+  hand", "both hands"), ``{side}`` ("left"), ``{direction}``, ``{steps}``.
+- ``ACTION_SYNONYMS[word or phrase] = action``: surface forms (base form; the decomposer handles
+  -s/-ed/-ing) -> canonical action ("stroll" -> "walk", "wave hello" -> "wave").
+- ``CONTENTS[content] = (action, options)``: every dataset content as an action with options
+  (``side``, ``direction``, ``variant`` text). ``content_parts(content)`` -> all seven part texts.
+  ``CONTENT_MIRROR[content]``: the content of the mirrored clip (left <-> right).
+- ``STYLES[name] = {"adjectives", "adverbs", "characters"}``: canonical style -> its words.
+  ``STYLE_OF_LABEL[dataset style label] = name`` merges equivalent labels of the two datasets
+  (old/elderly -> "elderly", tired/exhausted -> "tired", masculinity/masculine -> "masculine").
+  childish (a child) and youthful (a young adult) stay apart: they move differently.
+- ``DIRECTIONS[word or phrase] = direction text``; ``TURNS`` likewise for turning;
+  ``NUMBERS[word] = int``; ``REPEATS[word] = count``.
+- ``BODY_NOUNS[word] = role`` ("hand" -> "arm", "foot" -> "leg", "head" -> "head").
+- ``MANNER``: degree/speed words kept in part texts ("slightly", "quickly").
+- ``SWING``: the arms' text while the legs walk.
+
+Functions: ``action_parts(action, side, direction, limb, steps) -> (moves, also)``,
+``content_parts(content, side=None) -> {part: text}``, ``role_parts(role, side)``,
+``render(template, side, direction, steps)``, ``side_noun(side, noun)``, ``mirror_side(side)``,
+``style_words(name)``.
+"""
+from ..skeleton import PARTS
+
+IDLE = {
+    "head": "looks ahead",
+    "torso": "stays upright",
+    "left_arm": "hangs relaxed at the side",
+    "right_arm": "hangs relaxed at the side",
+    "left_leg": "stands still",
+    "right_leg": "stands still",
+    "trajectory": "stays in place",
+}
+
+# A part's text for each side when a sided noun is rendered.
+_NOUN_PLURAL = {"hand": "hands", "arm": "arms", "leg": "legs", "foot": "feet", "fist": "fists"}
+
+ACTIONS = {
+    # locomotion: legs + trajectory, arms swing unless something else drives them
+    "walk": {"moves": {"legs": "walks {direction}", "trajectory": "moves {direction}"},
+             "also": {"arms": "swings naturally"}, "direction": "forward", "weight": 2.0},
+    "run": {"moves": {"legs": "runs {direction}", "trajectory": "moves {direction} quickly"},
+            "also": {"arms": "swings back and forth"}, "direction": "forward", "weight": 1.5},
+    "dash": {"moves": {"legs": "sprints {direction}", "trajectory": "moves {direction} fast"},
+             "also": {"arms": "pumps hard"}, "direction": "forward", "weight": 1.0},
+    "step": {"moves": {"legs": "takes {steps} {direction}", "trajectory": "moves {direction}"},
+             "direction": "forward", "weight": 1.5},
+    "jump": {"moves": {"legs": "jumps {direction}", "trajectory": "jumps {direction}"},
+             "also": {"arms": "swings up"}, "direction": "up", "weight": 1.0},
+    "hop": {"moves": {"leg": "hops on {the_leg}", "trajectory": "hops {direction}"},
+            "also": {"other_leg": "stays lifted", "arms": "swings for balance"},
+            "side": "right", "limb": "leg", "direction": "", "weight": 1.0},
+    "turn": {"moves": {"trajectory": "turns {direction}", "legs": "steps while turning"},
+             "direction": "around", "weight": 1.0},
+    "spin": {"moves": {"trajectory": "spins around", "legs": "steps around in place"},
+             "also": {"arms": "swings out"}, "weight": 1.0},
+    "dance": {"moves": {"head": "moves to the rhythm", "torso": "sways to the music",
+                        "arms": "dances", "legs": "dances", "trajectory": "moves around"},
+              "weight": 3.0},
+    # legs and pelvis height
+    "squat": {"moves": {"legs": "squats down", "trajectory": "lowers the body"},
+              "also": {"torso": "leans forward"}, "weight": 1.0},
+    "stand_up": {"moves": {"legs": "stands back up", "trajectory": "rises up"}, "weight": 1.0},
+    "sit": {"moves": {"legs": "sits down", "trajectory": "lowers the body"},
+            "also": {"torso": "leans back"}, "weight": 1.5},
+    "kneel": {"moves": {"legs": "kneels down", "trajectory": "lowers the body"}, "weight": 1.5},
+    "kick": {"moves": {"leg": "kicks with {the_leg}"},
+             "also": {"other_leg": "supports the body", "arms": "swings for balance"},
+             "side": "right", "limb": "leg", "weight": 1.0},
+    "stand": {"moves": {}, "weight": 1.0},
+    "bend_knees": {"moves": {"legs": "bends the knees", "trajectory": "lowers the body slightly"},
+                   "weight": 1.0},
+    "move_limb": {"moves": {"arm": "moves {the_arm} {direction}",
+                            "leg": "moves {the_leg} {direction}"},
+                  "side": "right", "limb": "arm", "direction": "", "weight": 1.0},
+    # torso and head
+    "bow": {"moves": {"torso": "bows forward", "head": "bows the head"}, "weight": 1.0},
+    "bend": {"moves": {"torso": "bends down {direction}"}, "direction": "", "weight": 1.0},
+    "lean": {"moves": {"torso": "leans {direction}"}, "direction": "forward", "weight": 1.0},
+    "twist": {"moves": {"torso": "twists {direction}"}, "direction": "", "weight": 1.0},
+    "nod": {"moves": {"head": "nods"}, "weight": 0.5},
+    "shake_head": {"moves": {"head": "shakes the head"}, "weight": 0.5},
+    "look": {"moves": {"head": "looks {direction}"}, "direction": "around", "weight": 1.0},
+    # arms
+    "wave": {"moves": {"arm": "waves {the_hand}"}, "side": "right", "limb": "arm",
+             "weight": 1.0},
+    "bye": {"moves": {"arm": "waves goodbye with {the_hand}"}, "side": "right", "limb": "arm",
+            "weight": 1.0},
+    "raise": {"moves": {"arm": "raises {the_hand}", "leg": "raises {the_leg}"},
+              "also": {"other_leg": "supports the body"},
+              "side": "right", "limb": "arm", "weight": 1.0},
+    "lower": {"moves": {"arm": "lowers {the_hand}", "leg": "lowers {the_leg}"},
+              "side": "right", "limb": "arm", "weight": 0.5},
+    "punch": {"moves": {"arm": "punches forward with {the_hand}"},
+              "also": {"torso": "twists with the punch"},
+              "side": "right", "limb": "arm", "weight": 0.5},
+    "slash": {"moves": {"arm": "slashes with {the_arm}"}, "also": {"torso": "twists"},
+              "side": "right", "limb": "arm", "weight": 1.0},
+    "point": {"moves": {"arm": "points {direction} with {the_hand}"}, "side": "right",
+              "limb": "arm", "direction": "forward", "weight": 1.0},
+    "guide": {"moves": {"arm": "gestures the way with {the_hand}"}, "also": {"torso": "turns"
+              " slightly"}, "side": "right", "limb": "arm", "weight": 1.0},
+    "beckon": {"moves": {"arm": "beckons with {the_hand}"}, "side": "right", "limb": "arm",
+               "weight": 1.0},
+    "call": {"moves": {"arm": "raises {the_hand} to the mouth to call out",
+                       "head": "calls out"}, "side": "right", "limb": "arm", "weight": 1.0},
+    "respond": {"moves": {"head": "nods in response", "arm": "gestures with {the_hand}"},
+                "side": "right", "limb": "arm", "weight": 1.0},
+    "clap": {"moves": {"arms": "claps the hands"}, "weight": 1.0},
+    "throw": {"moves": {"arm": "throws with {the_arm}"}, "also": {"torso": "twists"},
+              "side": "right", "limb": "arm", "weight": 1.0},
+    "catch": {"moves": {"arm": "catches with {the_hand}"}, "side": "both", "limb": "arm",
+              "weight": 1.0},
+    "reach": {"moves": {"arm": "reaches {direction} with {the_hand}"}, "side": "right",
+              "limb": "arm", "direction": "forward", "weight": 1.0},
+    "pick_up": {"moves": {"arm": "picks something up with {the_hand}"},
+                "also": {"torso": "bends down"}, "side": "right", "limb": "arm",
+                "weight": 1.0},
+    "stretch": {"moves": {"arm": "stretches {the_arm} up"}, "side": "both", "limb": "arm",
+                "weight": 1.5},
+    "shrug": {"moves": {"arms": "shrugs the shoulders"}, "weight": 0.5},
+    "cross_arms": {"moves": {"arms": "crosses the arms"}, "weight": 1.0},
+    "hold_raised": {"moves": {"arm": "holds {the_hand} raised"}, "side": "both", "limb": "arm",
+                    "weight": 1.0},
+}
+
+# Surface forms -> canonical action. Base forms; multi-word phrases are matched first.
+ACTION_SYNONYMS = {
+    "walk": "walk", "stroll": "walk", "amble": "walk", "saunter": "walk", "march": "walk",
+    "stride": "walk", "wander": "walk", "trudge": "walk", "shuffle": "walk",
+    "stagger": "walk", "limp": "walk", "tiptoe": "walk", "sneak": "walk", "strut": "walk",
+    "go": "walk", "move": "walk", "proceed": "walk", "come": "walk", "resume walking": "walk",
+    "stroll around": "walk", "walk around": "walk",
+    "run": "run", "jog": "run", "trot": "run", "sprint": "dash", "dash": "dash",
+    "rush": "dash", "race": "dash", "bolt": "dash",
+    "step": "step", "take a step": "step", "take steps": "step", "take a few steps": "step",
+    "sidestep": "step",
+    "jump": "jump", "leap": "jump", "hop": "hop", "bounce": "jump", "skip": "jump",
+    "turn": "turn", "turn around": "turn", "rotate": "turn", "pivot": "turn",
+    "spin": "spin", "twirl": "spin", "whirl": "spin",
+    "dance": "dance", "groove": "dance", "boogie": "dance",
+    "squat": "squat", "squat down": "squat", "crouch": "squat", "crouch down": "squat",
+    "duck": "squat", "stoop": "squat",
+    "stand up": "stand_up", "stand back up": "stand_up", "get up": "stand_up",
+    "rise": "stand_up", "straighten up": "stand_up",
+    "sit": "sit", "sit down": "sit", "kneel": "kneel", "kneel down": "kneel",
+    "kick": "kick", "stomp": "kick", "stamp": "kick",
+    "stand": "stand", "stand still": "stand", "stay": "stand", "wait": "stand",
+    "stop": "stand", "pause": "stand", "idle": "stand", "remain": "stand",
+    "bow": "bow", "bow down": "bow", "curtsy": "bow",
+    "bend": "bend", "bend down": "bend", "bend over": "bend", "lean": "lean",
+    "tilt": "lean", "twist": "twist",
+    "nod": "nod", "shake head": "shake_head", "shake his head": "shake_head",
+    "shake her head": "shake_head", "shake their head": "shake_head",
+    "shake the head": "shake_head", "look": "look", "look around": "look", "glance": "look",
+    "gaze": "look", "peer": "look",
+    "wave": "wave", "greet": "wave", "wave hello": "wave", "say hello": "wave",
+    "say hi": "wave", "salute": "wave",
+    "wave goodbye": "bye", "say goodbye": "bye", "bid farewell": "bye", "wave bye": "bye",
+    "raise": "raise", "lift": "raise", "put up": "raise", "hold up": "raise",
+    "raise up": "raise", "lift up": "raise", "reach up": "raise",
+    "lower": "lower", "drop": "lower", "put down": "lower",
+    "punch": "punch", "jab": "punch", "hit": "punch", "strike": "punch",
+    "slash": "slash", "swing a sword": "slash", "chop": "slash", "cut": "slash",
+    "point": "point", "gesture": "guide", "guide": "guide", "show the way": "guide",
+    "direct": "guide", "beckon": "beckon", "call": "call", "shout": "call", "yell": "call",
+    "respond": "respond", "answer": "respond", "reply": "respond", "acknowledge": "respond",
+    "clap": "clap", "applaud": "clap", "throw": "throw", "toss": "throw", "catch": "catch",
+    "reach": "reach", "reach out": "reach", "grab": "reach",
+    "pick up": "pick_up", "pick something up": "pick_up", "pick it up": "pick_up",
+    "scoop up": "pick_up",
+    "stretch": "stretch", "shrug": "shrug", "cross arms": "cross_arms",
+    "cross his arms": "cross_arms", "cross her arms": "cross_arms", "fold arms": "cross_arms",
+}
+
+# Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options.
+CONTENTS = {
+    "walk": ("walk", {}),
+    "run": ("run", {}),
+    "dash": ("dash", {}),
+    "walk-back": ("walk", {"direction": "backward"}),
+    "walk-right": ("walk", {"direction": "to the right"}),
+    "walk-left": ("walk", {"direction": "to the left"}),
+    "walk-turn-left": ("walk", {"direction": "forward turning left"}),
+    "walk-turn-right": ("walk", {"direction": "forward turning right"}),
+    "bow": ("bow", {}),
+    "bye": ("bye", {"side": "right"}),
+    "byebye": ("bye", {"side": "both"}),
+    "guide": ("guide", {"side": "right"}),
+    "respond": ("respond", {"side": "right"}),
+    "call": ("call", {"side": "right"}),
+    "punch": ("punch", {"side": "right"}),
+    "kick": ("kick", {"side": "right"}),
+    "slash": ("slash", {"side": "right"}),
+    "dance-long": ("dance", {}),
+    "dance-short": ("dance", {}),
+    "wave-both-hands": ("wave", {"side": "both"}),
+    "wave-left-hand": ("wave", {"side": "left"}),
+    "wave-right-hand": ("wave", {"side": "right"}),
+    "raise-up-both-hands": ("raise", {"side": "both"}),
+    "raise-up-left-hand": ("raise", {"side": "left"}),
+    "raise-up-right-hand": ("raise", {"side": "right"}),
+}
+
+
+def _mirror_content(name):
+    swap = {"left": "right", "right": "left"}
+    return "-".join(swap.get(w, w) for w in name.split("-"))
+
+
+# The content of the mirrored clip: sided names swap (wave-left-hand <-> wave-right-hand), the
+# rest map to themselves. One-sided contents without a side in their name (punch, kick, slash,
+# guide, bye, call, respond: right side) keep their name; their mirror is
+# content_parts(content, side=mirror_side(...)).
+CONTENT_MIRROR = {c: _mirror_content(c) for c in CONTENTS}
+
+STYLES = {
+    "normal": {"adjectives": ("normal", "ordinary", "regular", "neutral", "casual"),
+               "adverbs": ("normally", "casually", "calmly"),
+               "characters": ("like an ordinary person",)},
+    "happy": {"adjectives": ("happy", "cheerful", "joyful", "glad", "delighted", "elated",
+                             "jolly", "merry"),
+              "adverbs": ("happily", "cheerfully", "joyfully", "gleefully", "merrily"),
+              "characters": ("with joy", "in a good mood")},
+    "sad": {"adjectives": ("sad", "unhappy", "sorrowful", "depressed", "gloomy", "dejected",
+                           "miserable", "melancholy", "downcast", "heartbroken"),
+            "adverbs": ("sadly", "sorrowfully", "gloomily", "dejectedly", "miserably"),
+            "characters": ("in sorrow", "with a heavy heart")},
+    "angry": {"adjectives": ("angry", "furious", "mad", "irritated", "annoyed", "enraged",
+                             "irate", "aggressive"),
+              "adverbs": ("angrily", "furiously", "aggressively", "irritably"),
+              "characters": ("in anger", "in a rage")},
+    "proud": {"adjectives": ("proud", "confident", "arrogant", "haughty", "self-assured",
+                             "boastful"),
+              "adverbs": ("proudly", "confidently", "arrogantly", "haughtily"),
+              "characters": ("with pride", "with the chest out", "like a champion")},
+    "not-confident": {"adjectives": ("shy", "timid", "unconfident", "insecure", "nervous",
+                                     "hesitant", "not confident", "unsure", "anxious"),
+                      "adverbs": ("shyly", "timidly", "nervously", "hesitantly",
+                                  "anxiously", "insecurely"),
+                      "characters": ("without confidence", "like a shy person")},
+    "masculine": {"adjectives": ("masculine", "manly", "macho", "tough", "burly"),
+                  "adverbs": ("manfully",),
+                  "characters": ("like a tough guy", "in a masculine way", "like a macho man")},
+    "feminine": {"adjectives": ("feminine", "girly", "ladylike", "graceful", "dainty",
+                                "elegant"),
+                 "adverbs": ("gracefully", "elegantly", "daintily"),
+                 "characters": ("in a feminine way", "like a lady")},
+    "childish": {"adjectives": ("childish", "childlike", "playful", "kiddish", "immature"),
+                 "adverbs": ("childishly", "playfully"),
+                 "characters": ("like a child", "like a kid", "like a little child",
+                                "like a toddler")},
+    "youthful": {"adjectives": ("youthful", "young", "sprightly", "spry"),
+                 "adverbs": ("youthfully", "sprightly"),
+                 "characters": ("like a young person", "like a teenager",
+                                "like a young man", "like a young woman")},
+    "elderly": {"adjectives": ("elderly", "old", "aged", "frail", "senior", "ancient"),
+                "adverbs": ("frailly", "feebly"),
+                "characters": ("like an old man", "like an old woman", "like an old person",
+                               "like an elderly person", "like a grandpa", "like a grandma",
+                               "like a grandfather", "like a grandmother")},
+    "tired": {"adjectives": ("tired", "exhausted", "weary", "fatigued", "sleepy", "worn out",
+                             "drained", "sluggish", "lethargic"),
+              "adverbs": ("tiredly", "wearily", "sleepily", "sluggishly", "lethargically"),
+              "characters": ("out of breath", "with no energy", "like a tired person")},
+    "active": {"adjectives": ("active", "energetic", "lively", "vigorous", "dynamic",
+                              "spirited", "peppy", "enthusiastic"),
+               "adverbs": ("actively", "energetically", "vigorously",
+                           "enthusiastically", "dynamically"),
+               "characters": ("with energy", "full of energy")},
+    "musical": {"adjectives": ("musical", "rhythmic", "theatrical"),
+                "adverbs": ("musically", "rhythmically", "theatrically"),
+                "characters": ("to the beat", "like a musical actor", "like in a musical",
+                               "to the music")},
+    "giant": {"adjectives": ("giant", "gigantic", "huge", "lumbering", "hulking"),
+              "adverbs": ("ponderously", "heavily"),
+              "characters": ("like a giant", "like a huge monster", "like a big heavy giant")},
+    "chimpira": {"adjectives": ("thuggish", "swaggering", "delinquent", "cocky", "rowdy"),
+                 "adverbs": ("cockily", "swaggeringly"),
+                 "characters": ("like a thug", "like a punk", "like a gangster",
+                                "like a delinquent", "like a hoodlum", "with a swagger")},
+}
+
+# Dataset style labels -> canonical style.
+STYLE_OF_LABEL = {name: name for name in STYLES}
+STYLE_OF_LABEL.update({"old": "elderly", "exhausted": "tired", "masculinity": "masculine"})
+
+# Direction words -> the direction text used in templates (longest phrases matched first).
+DIRECTIONS = {
+    "forward": "forward", "forwards": "forward", "ahead": "forward", "straight": "forward",
+    "straight ahead": "forward", "onward": "forward",
+    "backward": "backward", "backwards": "backward", "back": "backward",
+    "in reverse": "backward", "in reverse direction": "backward",
+    "to the left": "to the left", "leftward": "to the left", "leftwards": "to the left",
+    "left": "to the left", "to his left": "to the left", "to her left": "to the left",
+    "to their left": "to the left",
+    "to the right": "to the right", "rightward": "to the right", "rightwards": "to the right",
+    "right": "to the right", "to his right": "to the right", "to her right": "to the right",
+    "to their right": "to the right",
+    "sideways": "sideways", "to the side": "sideways",
+    "in a circle": "in a circle", "in circles": "in a circle", "around in a circle":
+    "in a circle", "in a loop": "in a circle", "clockwise": "in a circle clockwise",
+    "counterclockwise": "in a circle counterclockwise",
+    "anticlockwise": "in a circle counterclockwise", "diagonally": "diagonally",
+    "back and forth": "back and forth", "up and down": "up and down",
+    "around": "around", "up": "up", "upward": "up", "upwards": "up", "down": "down",
+    "downward": "down", "in place": "in place", "on the spot": "in place",
+}
+
+# Turning: words after "turn" -> turn text.
+TURNS = {"left": "left", "to the left": "left", "right": "right", "to the right": "right",
+         "around": "around", "back": "around"}
+
+NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
+           "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
+           "a couple of": 2, "a few": 3, "several": 4, "some": 3, "many": 6, "a dozen": 12}
+
+# Repetition words -> count ("again" repeats the previous action).
+REPEATS = {"once": 1, "twice": 2, "thrice": 3, "two times": 2, "three times": 3,
+           "four times": 4, "five times": 5, "several times": 3, "a few times": 3,
+           "repeatedly": 3, "over and over": 3, "a couple of times": 2}
+
+# Manner and degree words kept in a part's text where the prompt puts them ("slightly bends
+# down"); style adverbs are not here (they are STYLES).
+MANNER = ("slightly", "a little", "a bit", "quickly", "fast", "slowly", "rapidly", "gently",
+          "high", "deeply", "briefly", "wildly", "hard", "softly", "lightly", "carefully",
+          "steadily", "widely", "gradually", "suddenly", "smoothly", "quietly", "far", "low",
+          "back and forth", "up and down")
+
+# Body nouns -> role (the limb an action applies to).
+BODY_NOUNS = {
+    "hand": "arm", "hands": "arm", "arm": "arm", "arms": "arm", "fist": "arm",
+    "fists": "arm", "palm": "arm", "palms": "arm", "elbow": "arm", "elbows": "arm",
+    "wrist": "arm", "wrists": "arm", "finger": "arm", "fingers": "arm", "shoulder": "arm",
+    "shoulders": "arm",
+    "leg": "leg", "legs": "leg", "foot": "leg", "feet": "leg", "knee": "leg", "knees": "leg",
+    "ankle": "leg", "ankles": "leg", "toe": "leg", "toes": "leg", "heel": "leg",
+    "head": "head", "neck": "head", "face": "head",
+    "torso": "torso", "body": "torso", "upper body": "torso",
+    "waist": "torso", "chest": "torso", "hips": "torso", "hip": "torso", "trunk": "torso",
+    "spine": "torso",
+}
+
+# Arm texts while the legs walk/run (captions: arms of locomotion clips).
+SWING = ACTIONS["walk"]["also"]["arms"]
+
+
+def mirror_side(side):
+    """"left" <-> "right"; "both" and None stay."""
+    return {"left": "right", "right": "left"}.get(side, side)
+
+
+def side_noun(side, noun):
+    """("left", "hand") -> "the left hand"; ("both", "hand") -> "both hands"."""
+    if side == "both":
+        return "both " + _NOUN_PLURAL.get(noun, noun + "s")
+    return f"the {side} {noun}"
+
+
+def _limb_parts(limb, side):
+    if side == "both":
+        return (f"left_{limb}", f"right_{limb}")
+    return (f"{side}_{limb}",)
+
+
+def role_parts(role, side):
+    """The parts a template role names, for a side ("left", "right", "both" or None)."""
+    side = side or "both"
+    if role in ("arm", "leg"):
+        return _limb_parts(role, side)
+    if role in ("other_arm", "other_leg"):
+        if side == "both":
+            return ()
+        return _limb_parts(role[6:], "right" if side == "left" else "left")
+    if role in ("arms", "legs"):
+        return _limb_parts(role[:-1], "both")
+    return (role,)
+
+
+def render(template, side=None, direction="", steps="a few steps"):
+    """Fill a template's fields; collapse the spaces left by empty fields."""
+    side = side or "both"
+    text = template.format(
+        the_hand=side_noun(side, "hand"), the_arm=side_noun(side, "arm"),
+        the_leg=side_noun(side, "leg"), the_foot=side_noun(side, "foot"),
+        side=side, direction=direction, steps=steps)
+    return " ".join(text.split())
+
+
+def action_parts(action, side=None, direction=None, limb=None, steps="a few steps"):
+    """The texts of one action: ({part: text} it drives, {part: text} it moves on the side).
+
+    side: "left"/"right"/"both" (default: the action's own); direction: template text
+    (default: the action's own); limb: "arm"/"leg" to move a sided action to another limb
+    ("raises the right leg") when the action has a template for it.
+    """
+    spec = ACTIONS[action]
+    side = side or spec.get("side")
+    direction = spec.get("direction", "") if direction is None else direction
+    limb = limb if limb in spec["moves"] else spec.get("limb")
+
+    def fill(templates, skip_other_limb):
+        out = {}
+        for role, template in templates.items():
+            if role in ("arm", "leg") and role != limb:
+                continue
+            if skip_other_limb and role.startswith("other_") and role[6:] != limb:
+                continue
+            for part in role_parts(role, side):
+                out[part] = render(template, side, direction, steps)
+        return out
+
+    moves = fill(spec["moves"], False)
+    also = {p: t for p, t in fill(spec.get("also", {}), True).items() if p not in moves}
+    return moves, also
+
+
+def content_parts(content, side=None):
+    """All seven part texts of a dataset content ("wave-right-hand" -> right_arm "waves the
+    right hand", the rest idle). side overrides the content's side (for mirrored clips)."""
+    action, options = CONTENTS[content]
+    moves, also = action_parts(action, side=side or options.get("side"),
+                               direction=options.get("direction"))
+    return {p: moves.get(p) or also.get(p) or IDLE[p] for p in PARTS}
+
+
+def style_words(name):
+    """All words and phrases of a canonical style, adjectives first."""
+    s = STYLES[name]
+    return s["adjectives"] + s["adverbs"] + s["characters"]
