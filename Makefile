@@ -7,7 +7,7 @@ DATA ?= ../shared/datasets/bandai-namco-research-motion
 CACHE ?= $(HOME)/.cache/text2motion
 BIN := $(VENV)/bin/python
 
-.PHONY: setup setup-train test demo extension dataset bench clean
+.PHONY: setup setup-train test demo extension dataset evaluators bench clean
 
 setup: $(VENV)/.stamp $(VENV50)/.stamp
 
@@ -40,6 +40,14 @@ demo: setup extension
 
 dataset: setup
 	$(BIN) -m core.dataset build --data $(DATA) --cache $(CACHE)
+
+# Evaluators are trained on real clips only (torch, training env) and exported to ONNX.
+evaluators: setup-train dataset
+	$(VENVTRAIN)/bin/python -m models.training.evaluators --cache $(CACHE)
+
+# Scores real data, the retrieval baseline and any generator; writes BENCHMARKS.md + JSON.
+bench: dataset
+	$(BIN) -m core.bench --cache $(CACHE)
 
 clean:
 	rm -rf dist out .pytest_cache

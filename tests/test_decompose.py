@@ -389,7 +389,7 @@ def test_every_dataset_content_decomposes_to_its_vocabulary_parts():
                "run": "runs forward", "bow": "bows", "kick": "kicks with the right leg",
                "walk-turn-left": "walks forward turning left", "dance-short": "dances",
                "walk-turn-right": "walks forward turning right", "dash": "sprints forward",
-               "walk-left": "walks to the left", "punch": "punches with the right hand",
+               "walk-left": "walks to the left", "punch": "punches with both hands",
                "bye": "waves goodbye"}
     for content, prompt in prompts.items():
         d = decompose(prompt)

@@ -191,7 +191,9 @@ ACTION_SYNONYMS = {
     "cross his arms": "cross_arms", "cross her arms": "cross_arms", "fold arms": "cross_arms",
 }
 
-# Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options.
+# Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
+# were checked on the retarget clips (wrist travel and height): bye and guide use the right
+# hand, respond the left, byebye, call, punch and slash both; kick is a right-leg kick.
 CONTENTS = {
     "walk": ("walk", {}),
     "run": ("run", {}),
@@ -205,11 +207,11 @@ CONTENTS = {
     "bye": ("bye", {"side": "right"}),
     "byebye": ("bye", {"side": "both"}),
     "guide": ("guide", {"side": "right"}),
-    "respond": ("respond", {"side": "right"}),
-    "call": ("call", {"side": "right"}),
-    "punch": ("punch", {"side": "right"}),
+    "respond": ("respond", {"side": "left"}),
+    "call": ("call", {"side": "both"}),
+    "punch": ("punch", {"side": "both"}),
     "kick": ("kick", {"side": "right"}),
-    "slash": ("slash", {"side": "right"}),
+    "slash": ("slash", {"side": "both"}),
     "dance-long": ("dance", {}),
     "dance-short": ("dance", {}),
     "wave-both-hands": ("wave", {"side": "both"}),
