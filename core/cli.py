@@ -15,6 +15,7 @@ COMMANDS = {
     "export-bvh": (".bvh", "write a motion .npz as a BVH file"),
     "decompose": (".text.decompose", "split a text into body-part texts and periods"),
     "describe": (".text.describe", "describe a motion .npz in words, per part and period"),
+    "dataset": (".dataset", "build or inspect the training-set cache (build, stats)"),
     "metrics": (".metrics", "physical (and with --trajectory, path) metrics of motion .npz files"),
 }
 
