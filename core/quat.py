@@ -106,7 +106,7 @@ def angle(q):
 
 
 def angle_between(a, b):
-    """Angle in radians between the rotations a and b (atan2 form: exact 0 for equal ones)."""
+    """Angle in radians between the rotations a and b (atan2 form: no arccos error near 0)."""
     d = mul(conj(a), b)
     return 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0]))
 

@@ -1,0 +1,413 @@
+"""The benchmark: a fixed suite of prompts scored the same way for real data, the retrieval
+baseline and every generator (`make bench`).
+
+    python -m core.bench [--cache DIR] [--generator MODULE:FUNCTION] [--out BENCHMARKS.md]
+                         [--json benchmarks/bench.json]
+
+A generator is a function `generate(task: dict, seed: int) -> Motion`; a task has "text", and
+may have "parts" {part: text}, "seconds", "trajectory" (contract JSON), "edit" {"base": Motion,
+"parts": [...], "frames": [start, stop]}. The retrieval baseline is one such function.
+Rows: real test clips (with their captions), the retrieval baseline, and each --generator.
+Deterministic: fixed seeds throughout.
+"""
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics as M
+from .activity import GROUPS
+from .motion import Motion
+
+ROOT = Path(__file__).resolve().parents[1]
+SEED = 0
+FPS = 20.0
+SEEDS = (0, 1, 2)                # multimodality: the same prompt with these seeds
+BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
+
+_IDLE = {"left_arm": "idle", "right_arm": "idle"}
+
+
+def _t(id_, kind, text, expect=None, **kw):
+    return {"id": id_, "kind": kind, "text": text, "expect": expect or {}, "seconds": 6.0, **kw}
+
+
+def suite():
+    """The fixed task list. `expect` holds evaluator classes (core.activity.GROUPS, plus
+    content/style) that a motion for the prompt should be recognised as."""
+    tasks = []
+    contents = {
+        "walk": ("a person walks forward", {"locomotion": "walk", **_IDLE}),
+        "run": ("a person runs forward", {"locomotion": "run", **_IDLE}),
+        "walk-back": ("a person walks backwards", {"locomotion": "backwards", **_IDLE}),
+        "walk-left": ("a person walks sideways to the left", {"locomotion": "sideways"}),
+        "walk-turn-left": ("a person walks forward and turns left", {"locomotion": "turn-left"}),
+        "walk-turn-right": ("a person walks forward and turns right",
+                            {"locomotion": "turn-right"}),
+        "bow": ("a person bows", {"torso": "bow", "locomotion": "stand"}),
+        "wave-right-hand": ("a person waves the right hand",
+                            {"right_arm": "wave", "left_arm": "idle", "locomotion": "stand"}),
+        "wave-both-hands": ("a person waves both hands",
+                            {"right_arm": "wave", "left_arm": "wave", "locomotion": "stand"}),
+        "raise-up-both-hands": ("a person raises both hands",
+                                {"right_arm": "raise", "left_arm": "raise"}),
+    }
+    styles = ("normal", "tired", "happy", "elderly")
+    style_words = {"normal": "", "tired": " tiredly", "happy": " happily",
+                   "elderly": " like an old man"}
+    for content, (text, expect) in contents.items():
+        for style in styles:
+            tasks.append(_t(f"content/{content}/{style}", "content", text + style_words[style],
+                            {"content": content, **expect,
+                             **({"style": style} if style != "normal" else {})}))
+    paraphrases = [
+        ("strolls ahead", {"locomotion": "walk"}), ("jogs forward", {"locomotion": "run"}),
+        ("lifts the left arm up high", {"left_arm": "raise", "right_arm": "idle"}),
+        ("greets someone with the right hand", {"right_arm": "wave", "left_arm": "idle"}),
+        ("takes a bow", {"torso": "bow"}), ("backs up slowly", {"locomotion": "backwards"}),
+        ("sprints forward", {"locomotion": "run"}),
+        ("says goodbye waving both hands", {"left_arm": "wave", "right_arm": "wave"}),
+    ]
+    for i, (text, expect) in enumerate(paraphrases):
+        tasks.append(_t(f"paraphrase/{i}", "paraphrase", "a person " + text, expect))
+    compositional = [
+        ("a person walks forward while waving the right hand",
+         {"locomotion": "walk", "right_arm": "wave", "left_arm": "idle"}),
+        ("a person walks forward with both hands raised",
+         {"locomotion": "walk", "right_arm": "raise", "left_arm": "raise"}),
+        ("a person runs while raising the left hand",
+         {"locomotion": "run", "left_arm": "raise", "right_arm": "idle"}),
+        ("a person walks backwards waving the left hand",
+         {"locomotion": "backwards", "left_arm": "wave"}),
+        ("a person turns left while waving both hands",
+         {"locomotion": "turn-left", "left_arm": "wave", "right_arm": "wave"}),
+    ]
+    for i, (text, expect) in enumerate(compositional):
+        tasks.append(_t(f"compositional/{i}", "compositional", text, expect))
+    for side, other in (("left", "right"), ("right", "left")):
+        for verb, cls in (("raises", "raise"), ("waves", "wave")):
+            tasks.append(_t(f"leakage/{verb}-{side}", "leakage", f"a person {verb} the {side} hand",
+                            {f"{side}_arm": cls, f"{other}_arm": "idle"}))
+    sequential = [
+        ("a person walks forward, then waves the left hand", {"left_arm": "wave"}),
+        ("a person raises both hands, then walks forward", {"left_arm": "raise"}),
+        ("a person waves the right hand and then turns right", {"right_arm": "wave"}),
+    ]
+    for i, (text, expect) in enumerate(sequential):
+        tasks.append(_t(f"sequential/{i}", "sequential", text, expect, seconds=8.0))
+    per_part = [
+        ({"right_arm": "waves the right hand", "left_leg": "walks forward",
+          "right_leg": "walks forward", "trajectory": "moves forward"},
+         {"right_arm": "wave", "locomotion": "walk"}),
+        ({"left_arm": "raises the left hand", "right_arm": "hangs relaxed at the side"},
+         {"left_arm": "raise", "right_arm": "idle"}),
+    ]
+    for i, (parts, expect) in enumerate(per_part):
+        tasks.append(_t(f"per-part/{i}", "per-part", "", expect, parts=parts))
+    for name, traj in trajectories().items():
+        tasks.append(_t(f"trajectory/{name}", "trajectory", "a person walks",
+                        {"locomotion": "walk"}, trajectory=traj, seconds=8.0))
+    tasks.append(_t("edit/wave-left-during-walk", "edit", "waves the left hand",
+                    {"left_arm": "wave"}, edit={"parts": ["left_arm"], "frames": [30, 90]}))
+    tasks.append(_t("edit/raise-both-during-walk", "edit", "raises both hands",
+                    {"left_arm": "raise", "right_arm": "raise"},
+                    edit={"parts": ["left_arm", "right_arm"], "frames": [20, 100]}))
+    return tasks
+
+
+def trajectories():
+    """Line, arc, S-curve and circle paths (contract trajectory JSON), ~1.2 m/s over 8 s."""
+    s = np.linspace(0, 1, 33)
+    arc = np.stack([3.0 * (1 - np.cos(s * np.pi / 2)), -3.0 * np.sin(s * np.pi / 2)], 1)
+    scurve = np.stack([0.8 * np.sin(s * 2 * np.pi), -8.0 * s], 1)
+    circle = np.stack([1.5 * (1 - np.cos(s * 2 * np.pi)), -1.5 * np.sin(s * 2 * np.pi)], 1)
+    return {
+        "line": {"points": [[0.0, 0.0], [0.0, -9.0]]},
+        "arc": {"points": arc.round(4).tolist()},
+        "s-curve": {"points": scurve.round(4).tolist()},
+        "circle": {"points": circle.round(4).tolist()},
+    }
+
+
+# ---- the retrieval baseline ------------------------------------------------------------------
+class Retrieval:
+    """Nearest training clip by caption embedding, cut or looped to the asked length.
+
+    Real motion, but no composition (one clip for the whole prompt) and no control (paths and
+    edit regions are ignored except that an edit keeps the base outside the edited parts)."""
+
+    name = "retrieval baseline"
+
+    def __init__(self, clips):
+        from .text.captions import all_captions
+        from .text.encoder import encode
+        self.clips = clips
+        texts, owner = [], []
+        for i, c in enumerate(clips):
+            for t in all_captions(c.labels):
+                texts.append(t)
+                owner.append(i)
+        self.owner = np.array(owner)
+        self.bank = encode(texts)
+        self.encode = encode
+
+    def __call__(self, task, seed=0):
+        text = task["text"] or " ".join(v for v in task.get("parts", {}).values())
+        q = self.encode([text])[0]
+        clip = self.clips[int(self.owner[int(np.argmax(self.bank @ q))])]
+        n = int(round(task["seconds"] * clip.motion.fps))
+        motion = loop_to_length(clip.motion, n)
+        if "edit" in task:
+            motion = paste_parts(task["edit"]["base"], motion, task["edit"]["parts"],
+                                 task["edit"]["frames"])
+        return motion
+
+
+def loop_to_length(motion, n):
+    """Cut a clip to n frames, or loop it (translation continued from the last frame)."""
+    T = motion.num_frames
+    if n <= T:
+        return motion.slice(0, n)
+    reps = int(np.ceil(n / T))
+    root, rots = [motion.root_translation], [motion.rotations]
+    shift = motion.root_translation[-1] - motion.root_translation[0]
+    shift[2] = 0.0
+    for k in range(1, reps):
+        root.append(motion.root_translation + k * shift)
+        rots.append(motion.rotations)
+    return Motion(motion.fps, np.concatenate(root)[:n], np.concatenate(rots)[:n],
+                  motion.offsets.copy(), dict(motion.meta))
+
+
+def paste_parts(base, donor, parts, frames):
+    """The base with the donor's local rotations of `parts` over frames [start, stop)."""
+    from .skeleton import PART_INDICES
+    out = base.copy()
+    start, stop = frames
+    n = min(stop - start, donor.num_frames)
+    for p in parts:
+        for j in PART_INDICES[p]:
+            if j != 0:
+                out.rotations[start:start + n, j] = donor.rotations[:n, j]
+    return out
+
+
+# ---- scoring ---------------------------------------------------------------------------------
+def _mean(values):
+    values = [v for v in values if v is not None and np.isfinite(v)]
+    return float(np.mean(values)) if values else None
+
+
+def score_recognition(ev, motions, tasks):
+    preds = ev.classify(motions)
+    hits = {}
+    leak = []
+    for pred, task in zip(preds, tasks):
+        for k, want in task["expect"].items():
+            hits.setdefault(k, []).append(pred[k] == want)
+        if task["kind"] == "leakage":
+            other = [g for g, v in task["expect"].items() if v == "idle"][0]
+            leak.append(pred[other] in ("raise", "wave"))
+    out = {f"acc_{k}": float(np.mean(v)) for k, v in sorted(hits.items())}
+    parts = [x for k, v in hits.items() if k in GROUPS for x in v]
+    out["part_acc"] = float(np.mean(parts)) if parts else None
+    out["leakage"] = float(np.mean(leak)) if leak else None
+    return out
+
+
+def score_distribution(ev, motions, texts, reference):
+    emb = ev.embed(motions)
+    out = {"fid": M.fid(emb, reference), "diversity": M.diversity(emb, seed=SEED)}
+    try:
+        me, te = ev.motion_text(motions), ev.text(texts)
+        if len(me) >= 32:
+            out.update({f"r_{k}": v for k, v in M.r_precision(te, me, seed=SEED).items()})
+        out["mm_dist"] = M.mm_distance(te, me)
+        out["text_motion_sim"] = float(np.mean(np.sum(me * te, -1)))
+    except Exception as e:  # retrieval model missing: leave those columns empty
+        out["retrieval_error"] = str(e)
+    return out
+
+
+def score_physical(motions):
+    rows = [M.physical_metrics(m) for m in motions]
+    return {k: _mean([r[k] for r in rows]) for k in rows[0]}
+
+
+def run_row(name, generate, tasks, ev, reference):
+    t0 = time.perf_counter()
+    outs, times = [], []
+    for task in tasks:
+        s = time.perf_counter()
+        outs.append(generate(task, SEED))
+        times.append(time.perf_counter() - s)
+    row = {"name": name}
+    scored = [(m, t) for m, t in zip(outs, tasks) if t["expect"]]
+    row.update(score_recognition(ev, [m for m, _ in scored], [t for _, t in scored]))
+    texts = [t["text"] or " ".join(t["parts"].values()) for t in tasks]
+    row.update(score_distribution(ev, outs, texts, reference))
+    row.update(score_physical(outs))
+    ctrl = [M.control_metrics(m, t["trajectory"]) for m, t in zip(outs, tasks) if "trajectory" in t]
+    if ctrl:
+        row.update({k: _mean([c[k] for c in ctrl]) for k in ctrl[0]})
+    edits = [M.edit_metrics(t["edit"]["base"], m, t["edit"]["parts"], t["edit"]["frames"])
+             for m, t in zip(outs, tasks) if "edit" in t]
+    if edits:
+        row.update({f"edit_{k}": _mean([e[k] for e in edits]) for k in edits[0]})
+    # multimodality: the content prompts again with other seeds
+    mm_tasks = [t for t in tasks if t["kind"] == "content"][:8]
+    per_prompt = [ev.embed([generate(t, s) for s in SEEDS]) for t in mm_tasks]
+    row["multimodality"] = M.multimodality(per_prompt, num_pairs=3, seed=SEED)
+    row["speed"] = speed(generate)
+    row["seconds_total"] = round(time.perf_counter() - t0, 1)
+    return row
+
+
+def speed(generate):
+    """Seconds per sample for 2, 6 and 10 s motions (median of 3)."""
+    out = {}
+    for secs in (2.0, 6.0, 10.0):
+        task = {"id": "speed", "kind": "speed", "text": "a person walks forward and waves",
+                "expect": {}, "seconds": secs}
+        runs = []
+        for _ in range(3):
+            s = time.perf_counter()
+            generate(task, SEED)
+            runs.append(time.perf_counter() - s)
+        out[f"{secs:g}s"] = float(np.median(runs))
+    return out
+
+
+def real_row(ev, clips, reference):
+    """Real held-out clips scored as if they were generated for their own captions."""
+    from .activity import content_activity
+    from .text.captions import all_captions
+    from .text.vocabulary import STYLE_OF_LABEL
+    t0 = time.perf_counter()
+    motions = [c.motion for c in clips]
+    tasks = []
+    for c in clips:
+        expect = {"content": c.labels["content"],
+                  "style": STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"]),
+                  **content_activity(c.labels["content"], c.labels.get("mirrored", False))}
+        caps = all_captions(c.labels)
+        tasks.append({"kind": "real", "expect": expect, "text": caps[0]})
+    row = {"name": "real (test split)"}
+    row.update(score_recognition(ev, motions, tasks))
+    row.update(score_distribution(ev, motions, [t["text"] for t in tasks], reference))
+    row.update(score_physical(motions))
+    row["seconds_total"] = round(time.perf_counter() - t0, 1)
+    return row
+
+
+def edit_bases(clips, tasks):
+    """Edit tasks start from a real held-out walk, resampled to the suite's length."""
+    walks = [c for c in clips if c.labels["content"] == "walk" and not c.labels["mirrored"]]
+    base = loop_to_length(walks[0].motion, 120)
+    for t in tasks:
+        if "edit" in t:
+            t["edit"]["base"] = base
+            t["seconds"] = base.num_frames / base.fps
+
+
+def load_generator(spec):
+    import importlib
+    module, _, fn = spec.partition(":")
+    return getattr(importlib.import_module(module), fn)
+
+
+# ---- report ----------------------------------------------------------------------------------
+COLUMNS = [("part_acc", "part acc", "{:.2f}"), ("acc_content", "content acc", "{:.2f}"),
+           ("acc_style", "style acc", "{:.2f}"), ("leakage", "leakage", "{:.2f}"),
+           ("fid", "FID", "{:.2f}"), ("diversity", "diversity", "{:.2f}"),
+           ("multimodality", "MModality", "{:.2f}"), ("r_top1", "R@1", "{:.2f}"),
+           ("r_top3", "R@3", "{:.2f}"), ("mm_dist", "MM-dist", "{:.2f}"),
+           ("foot_sliding_cm_s", "slide cm/s", "{:.1f}"), ("floating_cm", "float cm", "{:.1f}"),
+           ("penetration_cm", "penetr. cm", "{:.1f}"), ("jitter_m_s3", "jerk m/s3", "{:.0f}")]
+CONTROL = [("traj_err", "Traj err", "{:.2f}"), ("loc_err", "Loc err", "{:.2f}"),
+           ("avg_err_m", "Avg err m", "{:.2f}"), ("facing_err_deg", "facing deg", "{:.0f}"),
+           ("edit_outside_deg", "edit out deg", "{:.2f}"), ("edit_outside_mm", "edit out mm",
+                                                           "{:.1f}"),
+           ("edit_inside_deg", "edit in deg", "{:.1f}"), ("edit_seam_ratio", "seam accel x",
+                                                         "{:.2f}")]
+
+
+def _table(rows, cols):
+    head = "| row | " + " | ".join(c[1] for c in cols) + " |"
+    sep = "|---|" + "---|" * len(cols)
+    lines = [head, sep]
+    for r in rows:
+        cells = []
+        for key, _, fmt in cols:
+            v = r.get(key)
+            cells.append("-" if v is None else fmt.format(v))
+        lines.append(f"| {r['name']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def report(result):
+    rows = result["rows"]
+    speed_rows = [r for r in rows if "speed" in r]
+    lines = [BEGIN, "", f"`{result['command']}` ({result['date']}, {result['seconds']:.0f} s, "
+             f"{result['tasks']} tasks, seed {SEED})", "",
+             "Recognition, distribution, physics (lower is better for FID, MM-dist, slide, "
+             "float, penetration, jerk, leakage):", "", _table(rows, COLUMNS), "",
+             "Control and edits:", "", _table([r for r in rows if "traj_err" in r], CONTROL), "",
+             "Seconds per sample:", "", "| row | 2 s | 6 s | 10 s |", "|---|---|---|---|"]
+    for r in speed_rows:
+        lines.append(f"| {r['name']} | " + " | ".join(f"{r['speed'][k]:.3f}"
+                                                     for k in ("2s", "6s", "10s")) + " |")
+    lines += ["", END]
+    return "\n".join(lines)
+
+
+def write_report(text, path):
+    path = Path(path)
+    old = path.read_text(encoding="utf-8") if path.exists() else "# Benchmarks\n"
+    if BEGIN in old and END in old:
+        new = old[:old.index(BEGIN)] + text + old[old.index(END) + len(END):]
+    else:
+        new = old.rstrip() + "\n\n## Benchmark (`make bench`)\n\n" + text + "\n"
+    path.write_text(new, encoding="utf-8")
+
+
+def main(argv=None):
+    from .dataset import DEFAULT_CACHE, load
+    from .evaluate import get_evaluator
+    ap = argparse.ArgumentParser(prog="python -m core.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    ap.add_argument("--generator", action="append", default=[], metavar="MODULE:FUNCTION",
+                    help="a generator to score (repeatable)")
+    ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
+    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "bench.json"))
+    ap.add_argument("--no-baseline", action="store_true", help="skip the retrieval baseline row")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    ev = get_evaluator()
+    train, test = load(args.cache, "train"), load(args.cache, "test")
+    print(f"bench: {len(train)} train / {len(test)} test clips", flush=True)
+    reference = ev.embed([c.motion for c in train])
+    tasks = suite()
+    edit_bases(test, tasks)
+    rows = [real_row(ev, test, reference)]
+    print(f"  {rows[-1]['name']}: done", flush=True)
+    gens = [] if args.no_baseline else [(Retrieval.name, Retrieval(train))]
+    gens += [(spec, load_generator(spec)) for spec in args.generator]
+    for name, gen in gens:
+        rows.append(run_row(name, gen, tasks, ev, reference))
+        print(f"  {name}: done ({rows[-1]['seconds_total']} s)", flush=True)
+    cmd = "python -m core.bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    result = {"command": cmd.strip(), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
+              "seconds": time.perf_counter() - t0, "rows": rows}
+    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.json).write_text(json.dumps(result, indent=1, default=float) + "\n")
+    write_report(report(result), args.out)
+    print(report(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,63 @@
+"""Speed of the core stages on this machine (median of repeated runs; no asserts).
+
+    .venv/bin/python tools/speed.py [--data DIR]
+"""
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from core import quat as Q  # noqa: E402
+from core.motion import rest_motion  # noqa: E402
+
+
+def timed(fn, repeat=20):
+    fn()
+    runs = []
+    for _ in range(repeat):
+        s = time.perf_counter()
+        fn()
+        runs.append(time.perf_counter() - s)
+    return statistics.median(runs)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default=str(ROOT.parent / "shared" / "datasets" /
+                                          "bandai-namco-research-motion"))
+    args = ap.parse_args(argv)
+    rows = []
+    m = rest_motion(300, fps=30.0)
+    m.rotations = Q.normalize(np.random.default_rng(0).normal(size=(300, 22, 4)))
+    rows.append(("FK, 10 s at 30 fps (300 frames)", timed(m.positions, 200)))
+    rows.append(("resample 10 s 30 -> 20 fps", timed(lambda: m.resample(20.0), 50)))
+    from core.text.decompose import decompose
+    text = "a tired man walks forward, then waves with his right hand and turns left twice"
+    rows.append(("decompose one sentence", timed(lambda: decompose(text), 200)))
+    from core.text.describe import describe
+    rows.append(("describe 10 s motion", timed(lambda: describe(m), 10)))
+    from core.text.encoder import Encoder
+    enc = Encoder(cache=False)
+    sents = [f"a person walks forward and waves {i} times" for i in range(64)]
+    rows.append(("encode, per sentence in a batch of 64", timed(lambda: enc.encode(sents), 5) / 64))
+    rows.append(("encode one sentence alone", timed(lambda: enc.encode([text]), 20)))
+    data = Path(args.data) / "Bandai-Namco-Research-Motiondataset-2" / "data"
+    clip = data / "dataset-2_walk_normal_001.bvh.xz"
+    if clip.exists():
+        from core.bvh import read_bvh
+        from core.retarget import retarget_bvh
+        rows.append((f"read BVH {clip.name}", timed(lambda: read_bvh(clip), 5)))
+        rows.append((f"retarget {clip.name} (read included)", timed(lambda: retarget_bvh(clip), 5)))
+    print("| stage | ms |\n|---|---|")
+    for name, sec in rows:
+        print(f"| {name} | {sec * 1000:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
