@@ -12,28 +12,17 @@ Per frame (FEATURE_DIM = 137):
 """
 import numpy as np
 
-from .motion import foot_contacts
-from .skeleton import JOINT_INDEX
+from .motion import foot_contacts, resample_indices
+from .text.descriptors import heading
 
 EVAL_FPS = 20.0
 FEATURE_DIM = 22 * 3 * 2 + 1 + 4
-
-_LH, _RH = JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]
-_LS, _RS = JOINT_INDEX["left_shoulder"], JOINT_INDEX["right_shoulder"]
-
-
-def heading(positions):
-    """Body heading per frame (radians about +Z, 0 = facing -Y) from hips and shoulders."""
-    across = (positions[:, _LH] - positions[:, _RH]) + (positions[:, _LS] - positions[:, _RS])
-    # forward = across x up; facing -Y at rest (across = +X)
-    fx, fy = across[:, 1], -across[:, 0]
-    return np.arctan2(fx, -fy)
 
 
 def _to_heading_frame(v, yaw):
     """Rotate world vectors (T, J, 3) by -yaw so the body faces +y (forward)."""
     c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    # facing -Y at yaw 0: forward = (-sin, -cos) rotated ... express in (left, forward, up)
+    # at heading yaw, left = (cos, sin) and forward = (sin, -cos) on the ground plane
     x, y = v[..., 0], v[..., 1]
     left = c * x + s * y
     fwd = s * x - c * y
@@ -47,7 +36,7 @@ def frame_features(positions, fps):
         positions = _resample_positions(positions, fps, EVAL_FPS)
         fps = EVAL_FPS
     T = positions.shape[0]
-    yaw = np.unwrap(heading(positions))
+    yaw = heading(positions)         # hips + shoulders, unwrapped (core.text.descriptors)
     ground = positions[:, :1].copy()
     ground[..., 2] = 0.0
     local = _to_heading_frame(positions - ground, yaw)
@@ -71,12 +60,8 @@ def motion_features(motion):
 
 
 def _resample_positions(positions, fps, new_fps):
-    T = positions.shape[0]
-    if T < 2:
+    if positions.shape[0] < 2:
         return positions
-    n = int(np.floor((T - 1) / fps * new_fps + 1e-6)) + 1
-    src = np.arange(n) * (fps / new_fps)
-    i0 = np.clip(np.floor(src + 1e-9).astype(int), 0, T - 1)
-    i1 = np.minimum(i0 + 1, T - 1)
-    w = (src - i0)[:, None, None]
+    i0, i1, w = resample_indices(positions.shape[0], fps, new_fps)
+    w = w[:, None, None]
     return positions[i0] * (1 - w) + positions[i1] * w

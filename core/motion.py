@@ -87,6 +87,19 @@ def forward_kinematics(root_translation, rotations, offsets=REST_OFFSETS):
     return pos
 
 
+def resample_indices(num_frames, fps, new_fps):
+    """Source frames i0, i1 and weights w (i0 + w) of each output frame when resampling
+    num_frames from fps to new_fps over the same duration; w is exactly 0 at shared times."""
+    duration = (num_frames - 1) / fps
+    n = int(np.floor(duration * new_fps + 1e-6)) + 1
+    src = np.arange(n) * (fps / new_fps)
+    i0 = np.clip(np.floor(src + 1e-9).astype(int), 0, num_frames - 1)
+    i1 = np.minimum(i0 + 1, num_frames - 1)
+    w = np.clip(src - i0, 0.0, 1.0)
+    w[np.abs(w) < 1e-9] = 0.0
+    return i0, i1, w
+
+
 def resample(motion, fps):
     """Resample to `fps`: linear root, slerped rotations; frames at shared times are exact."""
     fps = float(fps)
@@ -97,13 +110,7 @@ def resample(motion, fps):
         out = motion.copy()
         out.fps = fps
         return out
-    duration = (T - 1) / motion.fps
-    n = int(np.floor(duration * fps + 1e-6)) + 1
-    src = np.arange(n) * (motion.fps / fps)
-    i0 = np.clip(np.floor(src + 1e-9).astype(int), 0, T - 1)
-    i1 = np.minimum(i0 + 1, T - 1)
-    w = np.clip(src - i0, 0.0, 1.0)
-    w[np.abs(w) < 1e-9] = 0.0
+    i0, i1, w = resample_indices(T, motion.fps, fps)
     root = motion.root_translation[i0] * (1 - w[:, None]) + motion.root_translation[i1] * w[:, None]
     rots = Q.slerp(motion.rotations[i0], motion.rotations[i1], w[:, None])
     exact = w == 0.0
