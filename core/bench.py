@@ -203,11 +203,13 @@ def _mean(values):
 
 def score_recognition(ev, motions, tasks):
     preds = ev.classify(motions)
-    hits = {}
+    hits, by_kind = {}, {}
     leak = []
     for pred, task in zip(preds, tasks):
         for k, want in task["expect"].items():
             hits.setdefault(k, []).append(pred[k] == want)
+            if k in GROUPS:
+                by_kind.setdefault(task["kind"], []).append(pred[k] == want)
         if task["kind"] == "leakage":
             other = [g for g, v in task["expect"].items() if v == "idle"][0]
             leak.append(pred[other] in ("raise", "wave"))
@@ -215,16 +217,20 @@ def score_recognition(ev, motions, tasks):
     parts = [x for k, v in hits.items() if k in GROUPS for x in v]
     out["part_acc"] = float(np.mean(parts)) if parts else None
     out["leakage"] = float(np.mean(leak)) if leak else None
+    out.update({f"part_acc/{k}": float(np.mean(v)) for k, v in by_kind.items()})
     return out
 
 
 def score_distribution(ev, motions, texts, reference):
+    """FID against the real training clips, diversity, R-precision (each text ranks its motion
+    among 32) and MM-distance, on the held-out captions: every row scores the same texts."""
     emb = ev.embed(motions)
     out = {"fid": M.fid(emb, reference), "diversity": M.diversity(emb, seed=SEED)}
     try:
         me, te = ev.motion_text(motions), ev.text(texts)
         if len(me) >= 32:
-            out.update({f"r_{k}": v for k, v in M.r_precision(te, me, seed=SEED).items()})
+            out.update({f"r_{k}": v for k, v in M.r_precision(te, me, seed=SEED,
+                                                                   query="text").items()})
         out["mm_dist"] = M.mm_distance(te, me)
         out["text_motion_sim"] = float(np.mean(np.sum(me * te, -1)))
     except Exception as e:  # retrieval model missing: leave those columns empty
@@ -237,7 +243,7 @@ def score_physical(motions):
     return {k: _mean([r[k] for r in rows]) for k in rows[0]}
 
 
-def run_row(name, generate, tasks, ev, reference):
+def run_row(name, generate, tasks, captions, ev, reference):
     t0 = time.perf_counter()
     outs, times = [], []
     for task in tasks:
@@ -247,8 +253,8 @@ def run_row(name, generate, tasks, ev, reference):
     row = {"name": name}
     scored = [(m, t) for m, t in zip(outs, tasks) if t["expect"]]
     row.update(score_recognition(ev, [m for m, _ in scored], [t for _, t in scored]))
-    texts = [t["text"] or " ".join(t["parts"].values()) for t in tasks]
-    row.update(score_distribution(ev, outs, texts, reference))
+    cap_out = [generate(t, SEED) for t in captions]
+    row.update(score_distribution(ev, cap_out, [t["text"] for t in captions], reference))
     row.update(score_physical(outs))
     ctrl = [M.control_metrics(m, t["trajectory"]) for m, t in zip(outs, tasks) if "trajectory" in t]
     if ctrl:
@@ -281,24 +287,47 @@ def speed(generate):
     return out
 
 
-def real_row(ev, clips, reference):
-    """Real held-out clips scored as if they were generated for their own captions."""
-    from .activity import content_activity
-    from .text.captions import all_captions
-    from .text.vocabulary import STYLE_OF_LABEL
-    t0 = time.perf_counter()
-    motions = [c.motion for c in clips]
+def caption_tasks(clips):
+    """One task per held-out file (not its mirror): a caption sampled for the real clip from
+    its labels and kinematic description, and the clip's own length (at most 10 s)."""
+    from .text.captions import sample_caption
+    from .text.describe import describe
     tasks = []
-    for c in clips:
-        expect = {"content": c.labels["content"],
-                  "style": STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"]),
-                  **content_activity(c.labels["content"], c.labels.get("mirrored", False))}
-        caps = all_captions(c.labels)
-        tasks.append({"kind": "real", "expect": expect, "text": caps[0]})
+    for i, c in enumerate(c for c in clips if not c.labels["mirrored"]):
+        text = sample_caption(c.labels, describe(c.motion), np.random.default_rng(SEED + i))["text"]
+        tasks.append({"id": f"caption/{c.labels['file']}", "kind": "caption", "text": text,
+                      "expect": {}, "seconds": min(c.motion.seconds, 10.0), "real": c.motion})
+    return tasks
+
+
+def real_for_tasks(clips, tasks):
+    """One real held-out clip per content task (its content, and its style when asked)."""
+    from .text.vocabulary import STYLE_OF_LABEL
+    picked = []
+    for t in tasks:
+        if t["kind"] != "content":
+            continue
+        want_c, want_s = t["expect"]["content"], t["expect"].get("style", "normal")
+        same = [c for c in clips if c.labels["content"] == want_c and not c.labels["mirrored"]]
+        styled = [c for c in same if STYLE_OF_LABEL.get(c.labels["style"]) == want_s]
+        pool = styled or same
+        if not styled:      # no real clip of this style: score the content only
+            t = dict(t, expect={k: v for k, v in t["expect"].items() if k != "style"})
+        picked.append((pool[len(picked) % len(pool)].motion, t))
+    return picked
+
+
+def real_row(ev, clips, tasks, captions, reference):
+    """Real held-out clips: recognised for the content prompts, and scored with their own
+    captions for FID, diversity and R-precision."""
+    t0 = time.perf_counter()
+    picked = real_for_tasks(clips, tasks)
+    motions = [m for m, _ in picked]
     row = {"name": "real (test split)"}
-    row.update(score_recognition(ev, motions, tasks))
-    row.update(score_distribution(ev, motions, [t["text"] for t in tasks], reference))
-    row.update(score_physical(motions))
+    row.update(score_recognition(ev, motions, [t for _, t in picked]))
+    real = [t["real"] for t in captions]
+    row.update(score_distribution(ev, real, [t["text"] for t in captions], reference))
+    row.update(score_physical(real))
     row["seconds_total"] = round(time.perf_counter() - t0, 1)
     return row
 
@@ -327,6 +356,9 @@ COLUMNS = [("part_acc", "part acc", "{:.2f}"), ("acc_content", "content acc", "{
            ("r_top3", "R@3", "{:.2f}"), ("mm_dist", "MM-dist", "{:.2f}"),
            ("foot_sliding_cm_s", "slide cm/s", "{:.1f}"), ("floating_cm", "float cm", "{:.1f}"),
            ("penetration_cm", "penetr. cm", "{:.1f}"), ("jitter_m_s3", "jerk m/s3", "{:.0f}")]
+KINDS = [(f"part_acc/{k}", k, "{:.2f}") for k in
+         ("content", "paraphrase", "compositional", "leakage", "sequential", "per-part",
+          "trajectory", "edit")]
 CONTROL = [("traj_err", "Traj err", "{:.2f}"), ("loc_err", "Loc err", "{:.2f}"),
            ("avg_err_m", "Avg err m", "{:.2f}"), ("facing_err_deg", "facing deg", "{:.0f}"),
            ("edit_outside_deg", "edit out deg", "{:.2f}"), ("edit_outside_mm", "edit out mm",
@@ -352,9 +384,12 @@ def report(result):
     rows = result["rows"]
     speed_rows = [r for r in rows if "speed" in r]
     lines = [BEGIN, "", f"`{result['command']}` ({result['date']}, {result['seconds']:.0f} s, "
-             f"{result['tasks']} tasks, seed {SEED})", "",
+             f"{result['tasks']} suite tasks + {result.get('captions', 0)} held-out captions, "
+             f"seed {SEED})", "",
              "Recognition, distribution, physics (lower is better for FID, MM-dist, slide, "
              "float, penetration, jerk, leakage):", "", _table(rows, COLUMNS), "",
+             "Part-activity accuracy by prompt kind:", "",
+             _table([r for r in rows if "part_acc/paraphrase" in r], KINDS), "",
              "Control and edits:", "", _table([r for r in rows if "traj_err" in r], CONTROL), "",
              "Seconds per sample:", "", "| row | 2 s | 6 s | 10 s |", "|---|---|---|---|"]
     for r in speed_rows:
@@ -392,15 +427,17 @@ def main(argv=None):
     reference = ev.embed([c.motion for c in train])
     tasks = suite()
     edit_bases(test, tasks)
-    rows = [real_row(ev, test, reference)]
+    captions = caption_tasks(test)
+    rows = [real_row(ev, test, tasks, captions, reference)]
     print(f"  {rows[-1]['name']}: done", flush=True)
     gens = [] if args.no_baseline else [(Retrieval.name, Retrieval(train))]
     gens += [(spec, load_generator(spec)) for spec in args.generator]
     for name, gen in gens:
-        rows.append(run_row(name, gen, tasks, ev, reference))
+        rows.append(run_row(name, gen, tasks, captions, ev, reference))
         print(f"  {name}: done ({rows[-1]['seconds_total']} s)", flush=True)
     cmd = "python -m core.bench " + " ".join(argv if argv is not None else sys.argv[1:])
     result = {"command": cmd.strip(), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
+              "captions": len(captions),
               "seconds": time.perf_counter() - t0, "rows": rows}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(result, indent=1, default=float) + "\n")

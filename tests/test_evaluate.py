@@ -80,3 +80,42 @@ def test_evaluator_is_deterministic_and_embeds(held_out):
     motions = [m for _, m in held_out[:4]]
     a, b = ev.embed(motions), ev.embed(motions)
     assert a.shape == (4, 256) and np.array_equal(a, b)
+
+
+def test_retrieval_model_matches_held_out_clips_to_their_captions(held_out):
+    from core.evaluate import get_evaluator
+    from core.text.captions import all_captions
+    ev = get_evaluator()
+    me = ev.motion_text([m for _, m in held_out])
+    te = ev.text([all_captions({"dataset": s.dataset, "content": s.content, "style": s.style,
+                                "file": s.file, "mirrored": False})[0] for s, _ in held_out])
+    sims = te @ me.T                                  # (texts, motions)
+    rank = np.sum(sims > np.diag(sims)[:, None], axis=1)
+    # 10 contents, 2 clips each: the true clip or its same-content twin should be near the top
+    assert np.mean(rank < 3) >= 0.6, rank
+    assert np.mean(np.diag(sims)) > np.mean(sims) + 0.1
+
+
+def test_evaluator_sees_arm_actions_on_a_walking_body(held_out):
+    """Compositions the data never shows (a real held-out walk with the arms of a real
+    held-out wave/raise pasted in) are read part by part, not by whole-body shortcut."""
+    from core.bench import loop_to_length, paste_parts
+    from core.evaluate import get_evaluator
+    ev = get_evaluator()
+    by_content = {}
+    for s, m in held_out:
+        by_content.setdefault(s.content, []).append(m)
+    cases = [("wave-left-hand", ["left_arm"], {"left_arm": "wave", "right_arm": "idle"}),
+             ("raise-up-right-hand", ["right_arm"], {"right_arm": "raise", "left_arm": "idle"}),
+             ("wave-both-hands", ["left_arm", "right_arm"], {"left_arm": "wave",
+                                                             "right_arm": "wave"})]
+    hits = []
+    for base in by_content["walk"]:
+        for donor_content, parts, want in cases:
+            for donor in by_content[donor_content]:
+                m = paste_parts(base, loop_to_length(donor, base.num_frames), parts,
+                                (0, base.num_frames))
+                pred = ev.classify([m])[0]
+                hits += [pred[g] == c for g, c in want.items()]
+                hits.append(pred["locomotion"] == "walk")
+    assert np.mean(hits) >= 0.85, np.mean(hits)

@@ -94,6 +94,38 @@ def featurise(clips):
     return feats, [targets(c.labels) for c in clips]
 
 
+IGNORE = -100                # no target for this head (cross-entropy's ignore_index)
+LOCOMOTION_BASES = ("walk", "run", "dash", "walk-back", "walk-left", "walk-right",
+                    "walk-turn-left", "walk-turn-right")
+ARM_DONORS = ("wave-left-hand", "wave-right-hand", "wave-both-hands", "raise-up-left-hand",
+              "raise-up-right-hand", "raise-up-both-hands", "bye", "byebye")
+
+
+def composites(clips, n, seed):
+    """Compositions the data never shows together: a locomotion clip whose arms are pasted
+    from a wave/raise clip (looped to length). Without them the part heads learn shortcuts
+    (a walking body reads as "arms idle", waving arms as "standing"). Content and style have
+    no target here; arm classes come from the donor, locomotion and torso from the base."""
+    from core.bench import loop_to_length, paste_parts
+    rng = np.random.default_rng(seed)
+    bases = [c for c in clips if c.labels["content"] in LOCOMOTION_BASES]
+    donors = [c for c in clips if c.labels["content"] in ARM_DONORS]
+    feats, tg = [], []
+    for _ in range(n):
+        base, donor = bases[rng.integers(len(bases))], donors[rng.integers(len(donors))]
+        a_base = activity.content_activity(base.labels["content"], base.labels["mirrored"])
+        a_don = activity.content_activity(donor.labels["content"], donor.labels["mirrored"])
+        arms = [g for g in ("left_arm", "right_arm") if a_don[g] != "idle"]
+        motion = paste_parts(base.motion, loop_to_length(donor.motion, base.motion.num_frames),
+                             arms, (0, base.motion.num_frames))
+        t = {"content": IGNORE, "style": IGNORE}
+        t.update({g: activity.GROUPS[g].index(a_base[g]) for g in activity.GROUPS})
+        t.update({g: activity.GROUPS[g].index(a_don[g]) for g in arms})
+        feats.append(motion_features(motion))
+        tg.append(t)
+    return feats, tg
+
+
 def batches(feats, tg, batch, rng, train):
     order = rng.permutation(len(feats)) if train else np.arange(len(feats))
     for i in range(0, len(order), batch):
@@ -118,12 +150,15 @@ def batches(feats, tg, batch, rng, train):
 def evaluate(model, feats, tg):
     model.eval()
     right = {k: 0 for k in HEADS}
+    count = {k: 0 for k in HEADS}
     with torch.no_grad():
         for x, mask, y, _ in batches(feats, tg, 64, np.random.default_rng(0), False):
             outs = model(x, mask)[1:]
             for k, o in zip(HEADS, outs):
-                right[k] += int((o.argmax(-1) == y[k]).sum())
-    return {k: right[k] / max(len(feats), 1) for k in HEADS}
+                valid = y[k] != IGNORE
+                right[k] += int((o.argmax(-1) == y[k])[valid].sum())
+                count[k] += int(valid.sum())
+    return {k: right[k] / count[k] for k in HEADS if count[k]}
 
 
 def train_classifier(cache, out_dir, epochs):
@@ -134,8 +169,13 @@ def train_classifier(cache, out_dir, epochs):
     fte, tte = featurise(test)
     allf = np.concatenate(ftr)
     mean, std = allf.mean(0), allf.std(0) + 1e-3
-    print(f"features: {len(ftr)} train / {len(fva)} val / {len(fte)} test clips "
-          f"({time.time() - t0:.0f} s)", flush=True)
+    # compositions: drawn from each split's own clips, so test composites stay held out
+    ctr, cttr = composites(train, len(train) // 2, SEED)
+    cva, ctva = composites(val, 300, SEED + 1)
+    cte, ctte = composites(test, 300, SEED + 2)
+    ftr, ttr = ftr + ctr, ttr + cttr
+    print(f"features: {len(ftr)} train (with {len(ctr)} composites) / {len(fva)} val / "
+          f"{len(fte)} test clips ({time.time() - t0:.0f} s)", flush=True)
     model = Classifier(mean, std)
     opt = torch.optim.AdamW(model.parameters(), lr=2e-3, weight_decay=1e-2)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, 2e-3, total_steps=epochs * (len(ftr) // 32 + 1))
@@ -145,22 +185,29 @@ def train_classifier(cache, out_dir, epochs):
         model.train()
         for x, mask, y, _ in batches(ftr, ttr, 32, rng, True):
             outs = model(x, mask)[1:]
-            loss = sum(F.cross_entropy(o, y[k], label_smoothing=0.05) for k, o in zip(HEADS, outs))
+            loss = sum(F.cross_entropy(o, y[k], label_smoothing=0.05, ignore_index=IGNORE)
+                       for k, o in zip(HEADS, outs))
             opt.zero_grad()
             loss.backward()
             opt.step()
             sched.step()
         acc = evaluate(model, fva, tva)
-        score = np.mean(list(acc.values()))
+        comp = evaluate(model, cva, ctva)
+        score = np.mean(list(acc.values()) + list(comp.values()))
         if score > best:
             best, best_state = score, {k: v.clone() for k, v in model.state_dict().items()}
         print(f"epoch {ep + 1}/{epochs} loss {loss.item():.3f} val " +
-              " ".join(f"{k} {v:.3f}" for k, v in acc.items()), flush=True)
+              " ".join(f"{k} {v:.3f}" for k, v in acc.items()) + " | composites " +
+              " ".join(f"{k} {v:.3f}" for k, v in comp.items()), flush=True)
     model.load_state_dict(best_state)
     test_acc = evaluate(model, fte, tte)
+    comp_acc = evaluate(model, cte, ctte)
     print("test accuracy: " + " ".join(f"{k} {v:.3f}" for k, v in test_acc.items()))
+    print("test composites (locomotion + pasted arms): " +
+          " ".join(f"{k} {v:.3f}" for k, v in comp_acc.items()))
     export(model, out_dir / "classifier.onnx", ["embedding"] + [f"logits_{k}" for k in HEADS])
-    return {"test_accuracy": test_acc, "val_accuracy": evaluate(model, fva, tva),
+    return {"test_accuracy": test_acc, "test_composite_accuracy": comp_acc,
+            "val_accuracy": evaluate(model, fva, tva),
             "clips": {"train": len(ftr), "val": len(fva), "test": len(fte)},
             "seconds": round(time.time() - t0, 1)}
 
