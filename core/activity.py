@@ -13,35 +13,46 @@ GROUPS = {"left_arm": ARM, "right_arm": ARM, "locomotion": LOCOMOTION, "torso": 
 
 _SIDES = {"left": ("left_arm",), "right": ("right_arm",), "both": ("left_arm", "right_arm")}
 
-# content -> (arm class, side or None, locomotion class, torso class); sides checked on the
-# retargeted clips, as in core.text.vocabulary.CONTENTS
+# content -> (class of its active arm(s), locomotion class, torso class). Which arm is active
+# comes from the caption vocabulary (core.text.vocabulary.CONTENTS), the one place for sides.
 _CONTENT = {
-    "walk": ("idle", None, "walk", "upright"),
-    "run": ("idle", None, "run", "upright"),
-    "dash": ("idle", None, "run", "upright"),
-    "walk-back": ("idle", None, "backwards", "upright"),
-    "walk-left": ("idle", None, "sideways", "upright"),
-    "walk-right": ("idle", None, "sideways", "upright"),
-    "walk-turn-left": ("idle", None, "turn-left", "upright"),
-    "walk-turn-right": ("idle", None, "turn-right", "upright"),
-    "bow": ("idle", None, "stand", "bow"),
-    "bye": ("wave", "right", "stand", "upright"),
-    "byebye": ("wave", "both", "stand", "upright"),
-    "guide": ("other", "right", "stand", "upright"),
-    "respond": ("other", "left", "stand", "upright"),
-    "call": ("other", "both", "stand", "upright"),
-    "punch": ("other", "both", "stand", "upright"),
-    "kick": ("idle", None, "other", "upright"),
-    "slash": ("other", "both", "stand", "upright"),
-    "dance-long": ("other", "both", "other", "upright"),
-    "dance-short": ("other", "both", "other", "upright"),
-    "wave-both-hands": ("wave", "both", "stand", "upright"),
-    "wave-left-hand": ("wave", "left", "stand", "upright"),
-    "wave-right-hand": ("wave", "right", "stand", "upright"),
-    "raise-up-both-hands": ("raise", "both", "stand", "upright"),
-    "raise-up-left-hand": ("raise", "left", "stand", "upright"),
-    "raise-up-right-hand": ("raise", "right", "stand", "upright"),
+    "walk": ("idle", "walk", "upright"),
+    "run": ("idle", "run", "upright"),
+    "dash": ("idle", "run", "upright"),
+    "walk-back": ("idle", "backwards", "upright"),
+    "walk-left": ("idle", "sideways", "upright"),
+    "walk-right": ("idle", "sideways", "upright"),
+    "walk-turn-left": ("idle", "turn-left", "upright"),
+    "walk-turn-right": ("idle", "turn-right", "upright"),
+    "bow": ("idle", "stand", "bow"),
+    "bye": ("wave", "stand", "upright"),
+    "byebye": ("wave", "stand", "upright"),
+    "guide": ("other", "stand", "upright"),
+    "respond": ("other", "stand", "upright"),
+    "call": ("other", "stand", "upright"),
+    "punch": ("other", "stand", "upright"),
+    "kick": ("idle", "other", "upright"),
+    "slash": ("other", "stand", "upright"),
+    "dance-long": ("other", "other", "upright"),
+    "dance-short": ("other", "other", "upright"),
+    "wave-both-hands": ("wave", "stand", "upright"),
+    "wave-left-hand": ("wave", "stand", "upright"),
+    "wave-right-hand": ("wave", "stand", "upright"),
+    "raise-up-both-hands": ("raise", "stand", "upright"),
+    "raise-up-left-hand": ("raise", "stand", "upright"),
+    "raise-up-right-hand": ("raise", "stand", "upright"),
 }
+
+
+def arm_side(content):
+    """"left", "right", "both" or None: the arm(s) a content moves, from the vocabulary."""
+    from .text.vocabulary import ACTIONS, CONTENTS as VOCAB
+    action, options = VOCAB[content]
+    spec = ACTIONS[action]
+    if spec.get("limb") == "arm":
+        return options.get("side", spec.get("side"))
+    return "both" if "arms" in spec["moves"] else None
+
 
 CONTENTS = tuple(_CONTENT)
 
@@ -53,7 +64,8 @@ def content_activity(content, mirrored=False):
     one-sided content without a sided name (a right-handed punch) swaps its side here."""
     if content not in _CONTENT:
         raise KeyError(f"unknown content '{content}'")
-    arm, side, loco, torso = _CONTENT[content]
+    arm, loco, torso = _CONTENT[content]
+    side = arm_side(content)
     sided_name = "left" in content.split("-") or "right" in content.split("-")
     if mirrored and side in ("left", "right") and not sided_name:
         side = "left" if side == "right" else "right"
