@@ -155,14 +155,19 @@ class Retrieval:
         self.encode = encode
 
     def __call__(self, task, seed=0):
+        t0 = time.perf_counter()
         text = task["text"] or " ".join(v for v in task.get("parts", {}).values())
         q = self.encode([text])[0]
+        t1 = time.perf_counter()
         clip = self.clips[int(self.owner[int(np.argmax(self.bank @ q))])]
         n = int(round(task["seconds"] * clip.motion.fps))
         motion = loop_to_length(clip.motion, n)
+        t2 = time.perf_counter()
         if "edit" in task:
             motion = paste_parts(task["edit"]["base"], motion, task["edit"]["parts"],
                                  task["edit"]["frames"])
+        motion.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1,
+                                 "post": time.perf_counter() - t2}
         return motion
 
 
@@ -272,18 +277,30 @@ def run_row(name, generate, tasks, captions, ev, reference):
     return row
 
 
+SPEED_TEXTS = ("a person walks forward and waves", "a man jogs then raises both hands",
+               "an old woman walks slowly and turns left")
+
+
 def speed(generate):
-    """Seconds per sample for 2, 6 and 10 s motions (median of 3)."""
-    out = {}
+    """Seconds per sample for 2, 6 and 10 s motions (median of 3 different texts, so no
+    text-encoder cache hit), and the stages of the 6 s ones when the generator reports them
+    in meta["timing"] (text encoding, sampling, post-processing)."""
+    out, stages = {}, []
     for secs in (2.0, 6.0, 10.0):
-        task = {"id": "speed", "kind": "speed", "text": "a person walks forward and waves",
-                "expect": {}, "seconds": secs}
         runs = []
-        for _ in range(3):
+        for i, text in enumerate(SPEED_TEXTS):
+            task = {"id": "speed", "kind": "speed", "text": f"{text} ({secs:g} s)",
+                    "expect": {}, "seconds": secs}
             s = time.perf_counter()
-            generate(task, SEED)
+            m = generate(task, SEED)
             runs.append(time.perf_counter() - s)
+            if secs == 6.0 and "timing" in m.meta:
+                stages.append(m.meta["timing"])
         out[f"{secs:g}s"] = float(np.median(runs))
+    for k in ("text", "sample", "post"):
+        vals = [st[k] for st in stages if k in st]
+        if vals:
+            out[f"6s_{k}"] = float(np.median(vals))
     return out
 
 
@@ -391,10 +408,15 @@ def report(result):
              "Part-activity accuracy by prompt kind:", "",
              _table([r for r in rows if "part_acc/paraphrase" in r], KINDS), "",
              "Control and edits:", "", _table([r for r in rows if "traj_err" in r], CONTROL), "",
-             "Seconds per sample:", "", "| row | 2 s | 6 s | 10 s |", "|---|---|---|---|"]
+             "Seconds per sample (stages of the 6 s samples: text encoding, sampling, "
+             "post-processing):", "",
+             "| row | 2 s | 6 s | 10 s | 6 s text | 6 s sample | 6 s post |",
+             "|---|---|---|---|---|---|---|"]
     for r in speed_rows:
-        lines.append(f"| {r['name']} | " + " | ".join(f"{r['speed'][k]:.3f}"
-                                                     for k in ("2s", "6s", "10s")) + " |")
+        sp = r["speed"]
+        lines.append(f"| {r['name']} | " + " | ".join(
+            "-" if sp.get(k) is None else f"{sp[k]:.4f}"
+            for k in ("2s", "6s", "10s", "6s_text", "6s_sample", "6s_post")) + " |")
     lines += ["", END]
     return "\n".join(lines)
 
