@@ -13,6 +13,7 @@ class MOTION_PT_main(bpy.types.Panel):
         col = self.layout.column(align=True)
         col.operator("motion.create_armature", icon='ARMATURE_DATA')
         col.operator("motion.import_motion", icon='IMPORT')
+        col.operator("motion.import_bvh", icon='IMPORT')
 
 
 CLASSES = (MOTION_PT_main,)

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import DATA, ROOT
 from core import quat as Q
 from core.motion import load_npz, rest_motion, save_npz
 from core.skeleton import JOINT_INDEX, JOINTS, rest_positions, scaled_offsets
@@ -20,6 +20,8 @@ import build_extension  # noqa: E402
 PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
 SCRIPT = ROOT / "tests" / "blender_scripts" / "extension_check.py"
 MM = 1e-3
+REAL_BVH = DATA / "Bandai-Namco-Research-Motiondataset-2" / "data" / \
+    "dataset-2_wave-left-hand_normal_001.bvh.xz"
 
 
 def synthetic_motion(T=12):
@@ -96,7 +98,8 @@ def blender_run(request, extension_zip, motion_files, tmp_path_factory):
     out = tmp_path_factory.mktemp(f"bpy{request.param}")
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
     _, npz, nan_npz = motion_files
-    r = subprocess.run([str(python), str(SCRIPT), extension_zip, str(npz), str(nan_npz), str(out)],
+    r = subprocess.run([str(python), str(SCRIPT), extension_zip, str(npz), str(nan_npz), str(out),
+                        str(REAL_BVH)],
                        env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-3000:]
     result = json.loads((out / "result.json").read_text())
@@ -129,6 +132,19 @@ def test_create_and_import(blender_run):
     assert result["action"]["name"] == "bent_elbow"
     assert result["action"]["motion_source"].endswith("bent_elbow.npz")
     assert result["action"]["slot_bound"]
+
+
+def test_import_bvh_retargets_a_real_clip(blender_run):
+    result, _ = blender_run
+    from core.bvh import read_bvh
+    frames = read_bvh(REAL_BVH).num_frames
+    assert result["bvh_import"] == {"status": ["FINISHED"], "armatures": 1,
+                                    "action": "dataset-2_wave-left-hand_normal_001",
+                                    "frame_end": frames}
+    for label, word in (("bvh_truncated", "truncated.bvh"), ("bvh_bad_map", "no_such_preset")):
+        bad = result["bad"][label]
+        assert bad["status"] == "RuntimeError" and word in bad["message"], bad
+        assert bad["unchanged"], label
 
 
 def test_height_scales_rest_pose(blender_run):

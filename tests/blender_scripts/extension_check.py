@@ -1,6 +1,6 @@
 """Run inside bpy (background) by tests/test_blender.py, never by pytest itself.
 
-    BLENDER_USER_RESOURCES=EMPTY_DIR python extension_check.py ZIP MOTION.npz NAN.npz OUT_DIR
+    BLENDER_USER_RESOURCES=EMPTY_DIR python extension_check.py ZIP MOTION.npz NAN.npz OUT_DIR REAL.bvh
 
 Installs the extension zip into the fresh user resources, exercises the operators and writes
 what it saw to OUT_DIR/result.json (+ heads.npz, readback.npz); pytest judges the numbers.
@@ -15,9 +15,9 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-ZIP, NPZ, NAN_NPZ, OUT = sys.argv[1:5]
+ZIP, NPZ, NAN_NPZ, OUT, BVH = sys.argv[1:6]
 MODULE = "bl_ext.user_default.text2motion"
-OPERATORS = ("MOTION_OT_create_armature", "MOTION_OT_import_motion")
+OPERATORS = ("MOTION_OT_create_armature", "MOTION_OT_import_motion", "MOTION_OT_import_bvh")
 result = {"blender": bpy.app.version_string,
           "user_resources": os.environ.get("BLENDER_USER_RESOURCES")}
 
@@ -58,6 +58,25 @@ result["bad"] = {}
 for label, path in (("missing", os.path.join(OUT, "does_not_exist.npz")), ("nan", NAN_NPZ)):
     status, msg = call(bpy.ops.motion.import_motion, filepath=path)
     result["bad"][label] = {"status": status, "message": msg, "unchanged": scene_state() == before}
+TRUNCATED = os.path.join(OUT, "truncated.bvh")
+with open(TRUNCATED, "w") as f:
+    f.write("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n")
+for label, kw in (("bvh_truncated", {"filepath": TRUNCATED}),
+                  ("bvh_bad_map", {"filepath": BVH, "mapping": "no_such_preset"})):
+    status, msg = call(bpy.ops.motion.import_bvh, **kw)
+    result["bad"][label] = {"status": status, "message": msg, "unchanged": scene_state() == before}
+
+# A real BVH of another rig, retargeted on import: a new armature, one action, the clip's frames.
+status, _ = call(bpy.ops.motion.import_bvh, filepath=BVH)
+arm = [o for o in bpy.data.objects if o.type == 'ARMATURE']
+result["bvh_import"] = {"status": status, "armatures": len(arm),
+                        "action": arm[0].animation_data.action.name if arm else None,
+                        "frame_end": bpy.context.scene.frame_end}
+for o in list(bpy.data.objects):
+    bpy.data.objects.remove(o)
+for a in list(bpy.data.actions):
+    bpy.data.actions.remove(a)
+before = scene_state()
 status, msg = call(bpy.ops.motion.import_motion, filepath=NPZ, armature="NoSuchObject")
 result["bad"]["no_armature"] = {"status": status, "message": msg,
                                 "unchanged": scene_state() == before}
