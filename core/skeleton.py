@@ -20,9 +20,12 @@ JOINT_INDEX = {name: i for i, name in enumerate(JOINTS)}
 PARENTS = np.array([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19],
                    dtype=np.int64)
 
-# Rest offsets from each joint's parent (metres, Z up, facing -Y, left = +X). Anthropometric
-# values with SMPL-neutral proportions, left/right symmetric, for a 1.75 m adult whose toe
-# joints touch the ground; the pelvis entry is its rest position.
+# Rest offsets from each joint's parent (metres, Z up, facing -Y, left = +X): rounded,
+# left/right-symmetric approximations of the SMPL neutral template's joint offsets, scaled to a
+# 1.75 m adult whose toe joints touch the ground; the pelvis entry is its rest position. Not
+# measured from the Bandai rig, whose joint placement differs by topology (hips 6.8 cm apart
+# from the root, one long lower-spine bone, 5 cm upper-arm stub): retargeting keeps these
+# lengths and takes only directions from the source.
 _HALF_OFFSETS = {
     "pelvis": (0.0, 0.0, 0.96),
     "spine1": (0.0, 0.01, 0.10),
