@@ -269,6 +269,114 @@ CASES = [
      [{"ll": "walks", "rl": "walks", "tr": "forward", "la": "swing", "ra": "swing"}]),
     ("walks energetically", "active",
      [{"ll": "walks", "rl": "walks", "tr": "forward", "la": "swing", "ra": "swing"}]),
+    # new phrasings: style from hyphenated words, subjects and gait verbs (SYNONYM_STYLE);
+    # unknown verbs with a path walk; carry/push/pull + path walk; "holds it up while ..."
+    ("A self-assured woman struts across the room", "proud",
+     [{"ll": "walks across the room", "rl": "walks across the room",
+      "tr": "moves across the room"}]),
+    ("a child hops on one leg three times", "childish",
+     [{"rl": "hops on the right leg three times", "ll": "lifted", "tr": "hops", "la": "balance",
+      "ra": "balance", "w": 3.0}]),
+    ("a zombie shambles forward with both arms stretched out", None,
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward",
+      "la": ("stretched out", "!swing"), "ra": ("stretched out", "!swing")}]),
+    ("the character moonwalks backwards 5 meters", None,
+     [{"ll": "walks backward 5 metres", "rl": "walks backward 5 metres", "tr": "backward",
+      "w": 1.92}]),
+    ("a person picks up a box and carries it forward", None,
+     [{"ra": "picks something up", "t": "bends down"},
+     {"ll": "walks forward", "rl": "walks forward", "tr": "forward",
+      "la": "holds something in front", "ra": "holds something in front"}]),
+    ("the character lifts its left arm and holds it up while walking backwards", None,
+     [{"la": "raises the left hand", "ra": IDLE},
+     {"la": "holds the left hand raised", "ll": "walks backward", "rl": "walks backward",
+      "tr": "backward", "ra": "swing"}]),
+    ("An elderly woman shuffles slowly to the kitchen", "elderly",
+     [{"ll": "walks", "rl": "walks", "tr": "moves"}]),
+    ("the kid skipped happily across the yard", "happy",
+     [{"ll": "jumps", "rl": "jumps", "tr": "across the yard", "la": "swings up",
+      "ra": "swings up"}]),
+    ("a man staggers back three steps", "tired",
+     [{"ll": "walks backward three steps", "rl": "walks backward three steps", "tr": "backward",
+      "w": 1.5}]),
+    ("THE OLD MAN HOBBLES TO THE DOOR", "elderly",
+     [{"ll": "walks to the door", "rl": "walks to the door", "tr": "to the door"}]),
+    ("a teenager sprints 20 m, then stops", "youthful",
+     [{"ll": "sprints forward 20 metres", "rl": "sprints forward 20 metres", "tr": "forward",
+      "la": "pumps", "ra": "pumps", "w": 2.0},
+     {}]),
+    ("He stomps angrily toward the door", "angry",
+     [{"ll": "walks toward the door", "rl": "walks toward the door", "tr": "toward the door"}]),
+    ("a woman pushes a cart forward for 4 metres", None,
+     [{"ll": "walks forward 4 metres", "rl": "walks forward 4 metres", "tr": "forward",
+      "la": ("pushes", "!swing"), "ra": ("pushes", "!swing"), "t": "leans forward", "w": 1.54}]),
+    ("a person walks 3m forward and then turns right", None,
+     [{"ll": "walks forward 3 metres", "rl": "walks forward 3 metres", "tr": "forward", "w": 1.15},
+     {"tr": "turns right", "ll": "turning", "rl": "turning"}]),
+    ("a person slides to the left", None,
+     [{"ll": "walks to the left", "rl": "walks to the left", "tr": "to the left"}]),
+    ("he waves with each hand", None,
+     [{"la": "waves both hands", "ra": "waves both hands"}]),
+    ("a person doesn't move their legs but waves the left hand", None,
+     [{"la": "waves the left hand", "ra": IDLE}]),
+    ("a tired man drags himself forward", "tired",
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
+    ("the figure swaggers across the street", "chimpira",
+     [{"ll": "walks across the street", "rl": "walks across the street",
+      "tr": "across the street"}]),
+    ("a woman marches forward ten steps 🚶", None,
+     [{"ll": "walks forward ten steps", "rl": "walks forward ten steps", "tr": "forward",
+      "w": 5.0}]),
+    ("a person walks forward, stops, and looks around", None,
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"},
+     {},
+     {"h": "looks around"}]),
+    ("She takes 4 steps backwards then jumps.", None,
+     [{"ll": "takes 4 steps backward", "rl": "takes 4 steps backward", "tr": "backward", "w": 2.0},
+     {"ll": "jumps", "rl": "jumps", "tr": "jumps", "la": "swings up", "ra": "swings up"}]),
+    ("a woman limps forward", None,
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
+    ("a man walks backwards for five metres while clapping", None,
+     [{"ll": "walks backward 5 metres", "rl": "walks backward 5 metres", "tr": "backward",
+      "la": "claps", "ra": "claps", "w": 1.92}]),
+    ("a giant stomps forward", "giant",
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
+    ("a boy kicks a ball with his left foot twice", None,
+     [{"ll": "kicks with the left leg twice", "rl": ("supports", "!kick"), "la": "balance",
+      "ra": "balance", "w": 2.0}]),
+    ("He walks 2 metres, turns around, and walks back.", None,
+     [{"ll": "walks forward 2 metres", "rl": "walks forward 2 metres", "tr": "forward"},
+     {"tr": "turns around", "ll": "turning", "rl": "turning"},
+     {"ll": "walks backward", "rl": "walks backward", "tr": "backward"}]),
+    ("a person runs to the right for 6 meters, then walks back slowly", None,
+     [{"ll": "runs to the right 6 metres", "rl": "runs to the right 6 metres",
+      "tr": "to the right", "la": "swings", "ra": "swings", "w": 1.0},
+     {"ll": "walks backward slowly", "rl": "walks backward slowly", "tr": "backward"}]),
+    ("a man paces back and forth", None,
+     [{"ll": "walks back and forth", "rl": "walks back and forth", "tr": "back and forth"}]),
+    ("A toddler waddles forward", "childish",
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
+    ("he strides 10 steps to the left", None,
+     [{"ll": "walks to the left 10 steps", "rl": "walks to the left 10 steps",
+      "tr": "to the left", "w": 5.0}]),
+    ("a man, walking forward, waves", None,
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward",
+       "ra": "waves the right hand", "la": "swing"}]),
+    ("he heads towards the exit", None,
+     [{"ll": "walks towards the exit", "rl": "walks towards the exit",
+       "tr": "moves towards the exit"}]),
+    ("she backs away slowly", None,
+     [{"ll": "walks backward slowly", "rl": "walks backward slowly", "tr": "backward"}]),
+    ("carrying a tray, the waiter walks to the left", None,
+     [{"ll": "walks to the left", "rl": "walks to the left", "tr": "to the left",
+       "la": "holds something in front", "ra": "holds something in front"}]),
+    ("a man carries a box to the table and puts it down", None,
+     [{"ll": "walks to the table", "rl": "walks to the table", "tr": "to the table",
+       "la": "holds something in front", "ra": "holds something in front"},
+      {"la": "lowers both hands", "ra": "lowers both hands", "w": 0.5}]),
+    ("the zombie lurches forward, arms stretched out", None,
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward",
+       "la": "holds both arms stretched out", "ra": "holds both arms stretched out"}]),
     # punctuation, casing, unicode, empty input
     ("ＡＮ ÉLDERLY man wálks ✨ forward!!!", "elderly",
      [{"ll": "walks forward", "rl": "walks forward", "tr": "forward", "la": "swing",
@@ -407,6 +515,47 @@ def test_vocabulary_tables_are_consistent():
     assert V.content_parts("wave-left-hand")["right_arm"] == V.IDLE["right_arm"]
     assert V.content_parts("punch", side="left")["left_arm"].endswith("the left hand")
     assert all(V.IDLE[p] for p in PARTS)
+
+
+def test_style_tables_are_consistent_and_captions_honour_synonym_styles():
+    from core.text import captions as C
+    for word, style in V.SYNONYM_STYLE.items():
+        assert word in V.ACTION_SYNONYMS and style in V.STYLES, word
+    for noun, style in V.STYLE_SUBJECTS.items():
+        assert style in V.STYLES, noun
+    assert "struts forward" in C.verb_phrases({"content": "walk", "style": "proud"})
+    assert "struts forward" not in C.verb_phrases({"content": "walk", "style": "normal"})
+
+
+def test_styles_of_subjects_and_gaits_are_weaker_than_style_words():
+    assert decompose("a man picks up a child")["style"] is None  # the child is no subject
+    assert decompose("the kids run around")["style"] == "childish"
+    assert decompose("a happy child struts")["style"] == "happy"
+    assert decompose("a child struts")["style"] == "childish"
+    assert decompose("the man stomps his left foot")["style"] is None  # a kick, not a gait
+    assert decompose("the man stomps off to the left")["style"] == "angry"
+    assert decompose("a worn-out man walks")["style"] == "tired"
+    assert decompose("a man walks", style="happy")["style"] == "happy"
+
+
+def test_unknown_verbs_walk_only_with_a_path():
+    for text in ("he rolls the ball forward", "a man talks to the crowd", "three times forward",
+                 "a person juggles"):
+        legs = decompose(text)["periods"][0]["parts"]["left_leg"]
+        assert "walks" not in legs, text
+    assert decompose("he is not shambling forward")["parts"]["left_leg"] == V.IDLE["left_leg"]
+    d = decompose("Shambling across the hall, the zombie groans")
+    assert d["parts"]["left_leg"] == "walks across the hall"
+
+
+def test_speed_under_two_milliseconds_a_sentence():
+    import time
+    texts = [c[0] for c in CASES]
+    decompose(texts[0])
+    start = time.perf_counter()
+    for text in texts:
+        decompose(text)
+    assert (time.perf_counter() - start) / len(texts) < 0.002
 
 
 def test_very_long_input_is_truncated_at_a_boundary():

@@ -11,6 +11,20 @@ repetition, then group segments into periods: "while" always joins, "and" joins 
 segments drive the same part, a comma joins a following "-ing" clause. Parts no action drives
 get their idle text; "without moving his arms" forces the arms idle.
 
+Paths and guesses: a path phrase ("across the room", "toward the door", vocabulary PATHS) is a
+locomotion's direction text. A clause whose verb is unknown but which says where the body goes
+(a direction, a path, "5 metres", "ten steps") walks that way ("a zombie shambles forward",
+"moonwalks backwards 5 meters"); the verb must look like one (-s/-ed/-ing, first word, after a
+pronoun), so "rolls the ball forward" stays unknown. Object verbs (vocabulary HAULS: carry,
+push, pull, drag) with a path add a walk while the arms keep their hold; "stomps toward the
+door" is a walk. A held state ("with both arms stretched out", ", head down", "holds it up":
+"it" is the limb just named) is an action of its own that joins the period it is said in.
+
+Style, strongest first: a style word (adjective, adverb, "like a ..."; hyphenated words such
+as "self-assured" included), then who moves (vocabulary STYLE_SUBJECTS before the clause's
+verb: "a child hops" is childish, "picks up a child" is not), then a style-laden gait verb
+(vocabulary SYNONYM_STYLE: "struts" -> proud; only as locomotion, "stomps his foot" is none).
+
 Input over MAX_CHARS characters is cut at the last clause boundary before the limit; periods
 beyond MAX_PERIODS are dropped. Text with no known action gives every part the text itself
 (LGTM's fallback for captions without part annotations).
@@ -30,6 +44,7 @@ WEIGHT_RANGE = (0.25, 10.0)
 # Ground speeds (m/s) that turn a stated distance into a duration weight (weight 1 = 2 s).
 SPEED = {"walk": 1.3, "step": 1.0, "run": 3.0, "dash": 5.0, "jump": 2.0, "hop": 1.5}
 LOCOMOTION = ("walk", "run", "dash", "step", "jump", "hop")
+_PATH_ACTIONS = LOCOMOTION + ("carry", "push", "pull", "drag", "point", "reach", "look")
 
 _SIDES = {"left": "left", "right": "right", "both": "both", "two": "both", "each": "both"}
 _SUBJECT = {"a", "an", "the", "this", "that", "one", "person", "man", "woman", "guy", "girl",
@@ -40,7 +55,8 @@ _SUBJECT = {"a", "an", "the", "this", "that", "one", "person", "man", "woman", "
             "up", "there", "while", "as", "of", "in", "with", "to"}
 _STILL = {"still", "motionless", "steady", "relaxed", "down", "idle", "static", "fixed"}
 _STATE = {"raised": "hold_raised", "up": "hold_raised", "lifted": "hold_raised",
-          "overhead": "hold_raised", "aloft": "hold_raised", "outstretched": "hold_raised",
+          "overhead": "hold_raised", "aloft": "hold_raised", "outstretched": "hold_out",
+          "stretched": "hold_out", "extended": "hold_out",
           "crossed": "cross_arms", "folded": "cross_arms"}
 _NEGATORS = {"not", "never", "no"}
 _WITHOUT_VERBS = {"moving", "using", "swinging", "lifting", "bending", "raising", "turning",
@@ -112,6 +128,7 @@ class _Lexicon:
         self.numbers = _phrase_table({k: v for k, v in V.NUMBERS.items()})
         self.manner = {tuple(m.split()): m for m in V.MANNER}
         self.nouns = _phrase_table(V.BODY_NOUNS)
+        self.subjects = _phrase_table(getattr(V, "STYLE_SUBJECTS", {}))
 
     def lemma(self, word):
         for form in _lemma_forms(word):
@@ -178,7 +195,8 @@ def _tokenise(text):
     toks = []
     for m in _TOKEN.finditer(text):
         word = m.group()
-        if "-" in word and word not in lex.styles and tuple(word.split("-")) not in lex.styles:
+        if "-" in word and (word,) not in lex.styles and tuple(word.split("-")) not in \
+                lex.styles:
             # hyphenated words split unless a style label ("not-confident") or known phrase
             pos = m.start()
             for part in word.split("-"):
@@ -219,6 +237,9 @@ class _Action:
         self.prefix, self.suffix, self.amount = [], [], None
         self.count, self.metres, self.steps, self.degrees = 1, None, None, None
         self.state = False  # "with his hands raised": a held state, no manner of its own
+        self.verb = ""  # the surface verb (lemmas): "strut", "drag himself"; the unknown word
+        self.guessed = False  # an unknown verb read as walking because of its path
+        self.path = False  # the direction has a path phrase ("across the room")
 
 
 class _Segment:
@@ -299,7 +320,16 @@ def _find_actions(seg):
     words = [t.word for t in toks]
     blocked = [t.style for t in toks]
     # "without moving his arms", "keeping the arms still": parts forced idle, no action there
-    for i, w in enumerate(words):
+    # ", arms stretched out", "head down": a clause that opens with a body noun and a state
+    # reads as "with ..." (i = -1: a "with" before the first word)
+    lead = []
+    for j, w in enumerate(words[:6]):
+        if w in _STATE or w in _STILL:
+            if j and _nouns_in(toks, range(j)) and all(
+                    x in _OWNERS or x in _SIDES or lex.nouns.get((x,)) for x in words[:j]):
+                lead = [(-1, "with")]  # only "[his] [left] arm(s) <state>"
+            break
+    for i, w in lead + list(enumerate(words)):
         if w == "without" or (w == "not" and i + 1 < len(words) and words[i + 1] in
                               _WITHOUT_VERBS):
             span = range(i, min(len(toks), i + 6))
@@ -320,21 +350,28 @@ def _find_actions(seg):
             nouns = _nouns_in(toks, range(i + 1, (still or state or [i + 1])[0]))
             if nouns and nouns[0][0] == "head" and (still or state) and words[
                     (still or state)[0]] in ("down", "up"):
-                a = _Action("look", i, (still or state)[0] + 1)  # "with his head down"
+                a = _Action("look", max(i, 0), (still or state)[0] + 1)  # "with his head down"
                 a.direction, a.state = words[(still or state)[0]], True
                 seg.actions.append(a)
-                for j in range(i, (still or state)[0] + 1):
+                for j in range(max(i, 0), (still or state)[0] + 1):
                     blocked[j] = True
             elif still and nouns:
                 for role, side in nouns:
                     seg.idle_parts.update(V.role_parts(role, side))
-                for j in range(i, still[0] + 1):
+                for j in range(max(i, 0), still[0] + 1):
                     blocked[j] = True
-            elif state and nouns and w != "hold":
-                a = _Action(_STATE[words[state[0]]], i, state[0] + 1)
-                a.side, a.state = nouns[0][1] or "both", True
+            elif state and w != "hold" and (nouns or w != "with" and any(
+                    words[j] in ("it", "them") for j in range(i + 1, state[0]))):
+                # "with both arms stretched out"; "holds it up": it is the limb just named
+                # (the side comes from the previous action, see _order)
+                end = state[0] + 1
+                if end < len(words) and words[end] in ("out", "forward", "outward", "wide"):
+                    end += 1
+                a = _Action(_STATE[words[state[0]]], max(i, 0), end)
+                a.side = (nouns[0][1] or "both") if nouns else None
+                a.state = True
                 seg.actions.append(a)
-                for j in range(i, state[0] + 1):
+                for j in range(max(i, 0), end):
                     blocked[j] = True
     i = 0
     while i < len(toks):
@@ -342,6 +379,9 @@ def _find_actions(seg):
             i += 1
             continue
         n, action = _match(lex.actions, lemmas, i)
+        if not n and i + 2 < len(toks) and words[i + 1] in ("it", "them", "something") and (
+                lemmas[i], lemmas[i + 2]) in lex.actions and not blocked[i + 2]:
+            n, action = 3, lex.actions[(lemmas[i], lemmas[i + 2])]  # "puts it down"
         if n and action == "walk" and lemmas[i] in ("move", "go", "come"):
             nouns = _nouns_in(toks, range(i + n, min(len(toks), i + n + 4)))
             if nouns and nouns[0][0] in ("arm", "leg"):
@@ -355,17 +395,130 @@ def _find_actions(seg):
         if n and not any(blocked[i:i + n]):
             negated = any(w in _NEGATORS for w in words[max(0, i - 2):i])
             seg.actions.append(_Action(action, i, i + n, negated))
+            seg.actions[-1].verb = " ".join(lemmas[i:i + n])
             i += n
         else:
             i += 1
+    if not any(a.action in LOCOMOTION for a in seg.actions):
+        _guess_locomotion(seg, toks, blocked)
     seg.actions.sort(key=lambda a: a.start)
     seg.again = "again" in words or ("once" in words and "more" in words)
     for k, a in enumerate(seg.actions):
         nxt = min([b.start for b in seg.actions[k + 1:] if b.start > a.start] or [len(toks)])
         prv = max([b.end for b in seg.actions[:k] if b.end <= a.start] or [0])
         _modifiers(a, toks, prv, nxt, blocked)
+    _haul_walks(seg)
     seg.negated = any(a.negated for a in seg.actions)
     seg.actions = [a for a in seg.actions if not a.negated]
+
+
+_DETS = {"a", "an", "the", "this", "that", "his", "her", "their", "its", "my", "your", "our",
+         "some", "one"}
+_NP_STOP = {"with", "without", "for", "again", "once", "twice", "thrice", "times", "while",
+            "whilst", "as", "and", "but", "or", "then", "before", "after", "at", "in", "on",
+            "from", "into", "toward", "towards", "by", "like", "to", "until", "so", "not",
+            "forward", "forwards", "backward", "backwards", "sideways", "carefully", "holding",
+            "carrying", "it", "them", "him", "himself", "herself", "themselves"}
+_WALK_WHEN_DIRECTED = {"stomp", "stamp"}  # "stomps toward the door" walks; "stomps his foot"
+_TRAVEL_NOUNS = {"heads", "headed", "heading"}  # "heads towards the exit" travels
+
+
+def _path_np(words, j, blocked, unknown_verb=False):
+    """A path phrase at words[j] ("across the room", "toward the big door"): (length, text)
+    or (0, None). unknown_verb: only the prepositions that mark locomotion on their own."""
+    for n in (2, 1):
+        prep = " ".join(words[j:j + n])
+        if len(words[j:j + n]) == n and prep in V.PATHS and (V.PATHS[prep] or not unknown_verb):
+            k = j + n
+            if k >= len(words) or words[k] not in _DETS or blocked[k]:
+                return 0, None
+            end = k + 1
+            while (end < len(words) and end - k <= 4 and words[end].isalpha()
+                   and not blocked[end] and words[end] not in _NP_STOP
+                   and not words[end].endswith("ly") and words[end] not in _DETS
+                   and words[end] not in V.NUMBERS and not _match(
+                       _lexicon().manner, words, end)[0]):
+                end += 1
+            if end > k + 1:
+                return end - j, " ".join(words[j:end])
+            return 0, None
+    return 0, None
+
+
+def _path_cue(toks, words, c, blocked):
+    """Whether a clause's words at c say where the body travels: a direction ("forward",
+    "to the left", "back and forth"), a path ("across the room") or a distance ("5 metres",
+    "ten steps")."""
+    lex = _lexicon()
+    n, d = _match(lex.directions, words, c)
+    if n and d not in ("up", "down", "in place") and not (
+            n == 1 and words[c] in ("back", "left", "right", "straight")):
+        return True
+    if _path_np(words, c, blocked, unknown_verb=True)[0]:
+        return True
+    value, n = _number(words, c)
+    return value is not None and c + n < len(words) and (
+        words[c + n] in _UNITS or words[c + n] in ("step", "steps", "pace", "paces"))
+
+
+def _guess_locomotion(seg, toks, blocked):
+    """A clause with an unknown verb and a path is walking: "a zombie shambles forward",
+    "moonwalks backwards 5 meters". The verb is the unknown word right before the path (manner
+    and style words between are skipped); it must look like a verb (-s/-ed/-ing, the clause's
+    first word, or after a pronoun), not a noun after a determiner ("rolls the ball forward")."""
+    lex = _lexicon()
+    words = [t.word for t in toks]
+    covered = {j for a in seg.actions for j in range(a.start, a.end)}
+    for c in range(1, len(toks)):
+        if blocked[c] or c in covered or not _path_cue(toks, words, c, blocked):
+            continue
+        k = c - 1
+        while k > 0 and (blocked[k] or words[k].endswith("ly") or words[k] in V.MANNER):
+            k -= 1
+        w = words[k]
+        if (k in covered or blocked[k] or not w.isalpha() or len(w) < 3 or w in _SUBJECT
+                or w in _DETS or w in _NP_STOP or (toks[k].lemma in lex.verb_words
+                                                   and w not in _TRAVEL_NOUNS)
+                or (_match(lex.nouns, words, k)[0] and w not in _TRAVEL_NOUNS)
+                or _match(lex.directions, words, k)[0]
+                or w in V.NUMBERS or w in _UNITS or w in _STILL or w in _NEGATORS
+                or w in V.PATHS):
+            continue
+        prev = words[k - 1] if k > 0 else ""
+        if prev in _DETS or prev.isdigit() or prev in V.NUMBERS:
+            continue  # a noun: "the ball forward", "three times forward"
+        if not (w.endswith(("s", "ed", "ing")) or k == 0 or prev in _SUBJECT):
+            continue
+        negated = any(x in _NEGATORS for x in words[max(0, k - 2):k])
+        a = _Action("walk", k, k + 1, negated)
+        a.verb, a.guessed = w, True
+        seg.actions.append(a)
+        return
+
+
+def _travels(a):
+    return (a.direction not in (None, "", "up", "down", "in place") or a.metres is not None
+            or a.steps is not None)
+
+
+def _haul_walks(seg):
+    """Object verbs with a path walk: "carries it forward" -> the legs walk forward, the arms
+    keep carrying; "stomps toward the door" is a walk."""
+    if any(a.action in LOCOMOTION for a in seg.actions):
+        return
+    for a in list(seg.actions):
+        if a.verb.split(" ")[0] in _WALK_WHEN_DIRECTED and _travels(a):
+            a.action, a.side, a.limb = "walk", None, None
+        elif a.action in V.HAULS and _travels(a):
+            w = _copy_action(a)
+            w.action, w.side, w.limb, w.start, w.end, w.prefix = "walk", None, None, \
+                a.start, a.end, []
+            a.direction, a.metres, a.steps, a.amount, a.count = None, None, None, None, 1
+            a.suffix = [m for m in a.suffix if m not in ("quickly", "fast", "slowly")]
+            seg.actions.insert(seg.actions.index(a) + 1, w)
+        else:
+            continue
+        return
 
 
 # (action, direction) an action becomes when its object is the head
@@ -457,6 +610,14 @@ def _modifiers(a, toks, prv, nxt, blocked):
                 continue
         table = lex.turns if a.action == "turn" else lex.directions
         n, d = _match(table, words, j)
+        if a.action in _PATH_ACTIONS or a.verb.split(" ")[0] in _WALK_WHEN_DIRECTED:
+            n_path, path = _path_np(words, j, blocked)
+            if n_path > n and not a.path:  # "walks forward to the door"
+                a.direction = path if a.direction is None else f"{a.direction} {path}"
+                a.path = True
+                used.update(range(j, j + n_path))
+                j += n_path
+                continue
         if n and a.direction == "diagonally" and d != "diagonally":
             a.direction = f"diagonally {d}"  # "diagonally to the left"
             used.update(range(j, j + n))
@@ -469,7 +630,7 @@ def _modifiers(a, toks, prv, nxt, blocked):
             continue
         j += 1
     if a.direction is None and a.action in ("walk", "run", "dash", "step") and "back" in [
-            words[k] for k in pre]:
+            words[k] for k in pre] + [toks[a.start].lemma]:  # "backs away", "back up"
         a.direction = "backward"
     # amounts: "about 3 metres", "five steps", "90 degrees", "twice", "three times"
     span = list(pre) + list(range(a.start, nxt))
@@ -482,7 +643,7 @@ def _modifiers(a, toks, prv, nxt, blocked):
             if unit in _UNITS:
                 a.metres = value * _UNITS[unit]
                 a.amount = f"{lead}{num} {'metres' if _UNITS[unit] == 1.0 else unit}"
-            elif unit in ("step", "steps") or toks[j + n].lemma == "step":
+            elif unit in ("step", "steps", "pace", "paces") or toks[j + n].lemma == "step":
                 a.steps = value
                 a.amount = "a step" if value == 1 else (
                     " ".join(words[j:j + n]) + " steps" if n and not words[j].isdigit()
@@ -573,11 +734,15 @@ def _order(segs):
                 s.actions = [_copy_action(a) for a in out[-1].actions]
             for a in s.actions:  # "waves the left hand, then waves again", "lowers it"
                 limb = a.limb or V.ACTIONS[a.action].get("limb")
+                # the side it had: stated, or "both" by default (what was carried is put
+                # down with both hands); a one-sided default ("picks up": right) is no side
                 same = [b for b in out[-1].actions if b.action == a.action] or [
                     b for b in out[-1].actions
-                    if b.side and (b.limb or V.ACTIONS[b.action].get("limb")) == limb]
+                    if (b.side or V.ACTIONS[b.action].get("side") == "both")
+                    and (b.limb or V.ACTIONS[b.action].get("limb")) == limb]
                 if same and a.side is None and limb:
-                    a.side, a.limb = same[0].side, a.limb or same[0].limb
+                    a.side = same[0].side or V.ACTIONS[same[0].action].get("side")
+                    a.limb = a.limb or same[0].limb
         if not s.actions:
             pending.append(s)
             continue
@@ -638,8 +803,15 @@ def _periods(segs):
         driven = set().union(*(_drives(g) for g in groups[-1]))
         conflict = bool(driven & _drives(s))
         if s.kind == "comma":
+            # ", waving his hand" / ", arms stretched out" join; so does a leading
+            # "Waving both hands, he runs" (an -ing clause that opens the period)
             first = s.toks[s.actions[0].start].word if s.actions else ""
-            joins = first.endswith("ing") and not conflict
+            prev = groups[-1][0]
+            k = prev.actions[0].start if prev.actions else 0
+            lead = len(groups[-1]) == 1 and prev.actions and (prev.toks[k].word.endswith(
+                "ing") or prev.actions[0].state) and all(
+                t.word in _SUBJECT or t.word == "," for t in prev.toks[:k])
+            joins = (first.endswith("ing") or s.actions[0].state or lead) and not conflict
         else:
             joins = not conflict
         if joins:
@@ -725,6 +897,8 @@ def decompose(text, style=None):
     segs = _split(toks)
     for s in segs:
         _find_actions(s)
+    if found is None:  # no style word: who moves ("a child"), then how ("struts")
+        found = _subject_style(segs) or _verb_style(segs)
     said_nothing = any(s.negated or s.idle_parts for s in segs)
     segs = _order(segs)
     groups = _periods(segs)[:MAX_PERIODS] if any(s.actions for s in segs) else []
@@ -735,6 +909,32 @@ def decompose(text, style=None):
     out = {"text": original, "style": _canonical_style(style) if style is not None else found,
            "parts": _summary(periods), "periods": periods, "source": "rules"}
     return out
+
+
+def _subject_style(segs):
+    """The style of who moves: a STYLE_SUBJECTS noun before a clause's first verb."""
+    table = _lexicon().subjects
+    for s in segs:
+        end = min([a.start for a in s.actions] or [len(s.toks)])
+        words = [t.word for t in s.toks[:end]]
+        for i in range(len(words)):
+            n, name = _match(table, words, i)
+            if not n and words[i].endswith("s"):
+                n, name = _match(table, words[:i] + [words[i][:-1]], i)
+            if n:
+                return name
+    return None
+
+
+def _verb_style(segs):
+    """The style of the first style-laden verb of locomotion ("struts" -> proud, "stomps
+    off" -> angry), SYNONYM_STYLE. Only a gait carries it: "stomps his foot" is a kick."""
+    table = getattr(V, "SYNONYM_STYLE", {})
+    for s in segs:
+        for a in s.actions:
+            if a.verb in table and a.action in LOCOMOTION:
+                return table[a.verb]
+    return None
 
 
 def _fallback(toks, norm):

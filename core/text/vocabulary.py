@@ -27,6 +27,10 @@ Tables
   ``STYLE_OF_LABEL[dataset style label] = name`` merges equivalent labels of the two datasets
   (old/elderly -> "elderly", tired/exhausted -> "tired", masculinity/masculine -> "masculine").
   childish (a child) and youthful (a young adult) stay apart: they move differently.
+- ``SYNONYM_STYLE[verb] = style``: style-laden synonyms ("strut" -> proud, "trudge" -> tired);
+  ``STYLE_SUBJECTS[noun] = style``: the style of who moves ("a child" -> childish).
+- ``PATHS[preposition] = bool``: path words ("across the room"); True: also marks a clause
+  with an unknown verb as locomotion. ``HAULS``: object actions that walk along a path.
 - ``DIRECTIONS[word or phrase] = direction text``; ``TURNS`` likewise for turning;
   ``NUMBERS[word] = int``; ``REPEATS[word] = count``.
 - ``BODY_NOUNS[word] = role`` ("hand" -> "arm", "foot" -> "leg", "head" -> "head").
@@ -140,6 +144,18 @@ ACTIONS = {
     "cross_arms": {"moves": {"arms": "crosses the arms"}, "weight": 1.0},
     "hold_raised": {"moves": {"arm": "holds {the_hand} raised"}, "side": "both", "limb": "arm",
                     "weight": 1.0},
+    "hold_out": {"moves": {"arm": "holds {the_arm} stretched out in front"}, "side": "both",
+                 "limb": "arm", "weight": 1.0},
+    # handling an object; with a path ("carries it forward") the legs walk too (the decomposer
+    # adds the walk, see HAULS)
+    "carry": {"moves": {"arm": "holds something in front with {the_hand}"}, "side": "both",
+              "limb": "arm", "weight": 1.0},
+    "push": {"moves": {"arm": "pushes forward with {the_hand}"},
+             "also": {"torso": "leans forward"}, "side": "both", "limb": "arm", "weight": 1.0},
+    "pull": {"moves": {"arm": "pulls back with {the_hand}"}, "also": {"torso": "leans back"},
+             "side": "both", "limb": "arm", "weight": 1.0},
+    "drag": {"moves": {"arm": "drags something behind with {the_hand}"},
+             "also": {"torso": "leans forward"}, "side": "both", "limb": "arm", "weight": 1.0},
 }
 
 # Surface forms -> canonical action. Base forms; multi-word phrases are matched first.
@@ -149,6 +165,11 @@ ACTION_SYNONYMS = {
     "stagger": "walk", "limp": "walk", "tiptoe": "walk", "sneak": "walk", "strut": "walk",
     "go": "walk", "move": "walk", "proceed": "walk", "come": "walk", "resume walking": "walk",
     "stroll around": "walk", "walk around": "walk",
+    "swagger": "walk", "hobble": "walk", "plod": "walk", "totter": "walk", "lumber": "walk",
+    "sashay": "walk", "waddle": "walk",
+    "drag oneself": "walk", "drag himself": "walk", "drag herself": "walk",
+    "drag themselves": "walk", "drag itself": "walk",
+    "back away": "walk", "back off": "walk", "back up": "step",
     "run": "run", "jog": "run", "trot": "run", "sprint": "dash", "dash": "dash",
     "rush": "dash", "race": "dash", "bolt": "dash",
     "step": "step", "take a step": "step", "take steps": "step", "take a few steps": "step",
@@ -187,6 +208,8 @@ ACTION_SYNONYMS = {
     "reach": "reach", "reach out": "reach", "grab": "reach",
     "pick up": "pick_up", "pick something up": "pick_up", "pick it up": "pick_up",
     "scoop up": "pick_up",
+    "carry": "carry", "lug": "carry", "push": "push", "shove": "push", "pull": "pull",
+    "tug": "pull", "haul": "pull", "drag": "drag",
     "stretch": "stretch", "shrug": "shrug", "cross arms": "cross_arms",
     "cross his arms": "cross_arms", "cross her arms": "cross_arms", "fold arms": "cross_arms",
 }
@@ -305,6 +328,35 @@ STYLES = {
 STYLE_OF_LABEL = {name: name for name in STYLES}
 STYLE_OF_LABEL.update({"old": "elderly", "exhausted": "tired", "masculinity": "masculine"})
 
+# Verbs that carry a style (base forms, keys of ACTION_SYNONYMS): the decomposer uses it when
+# the text names no style word and no styled subject; training captions use such a synonym only
+# for clips of that style. Sneak/tiptoe/limp carry none (careful or hurt is not a dataset style).
+SYNONYM_STYLE = {
+    "strut": "proud", "swagger": "chimpira", "trudge": "tired", "stagger": "tired",
+    "plod": "tired", "drag oneself": "tired", "drag himself": "tired", "drag herself": "tired",
+    "drag themselves": "tired", "drag itself": "tired", "shuffle": "elderly",
+    "hobble": "elderly", "totter": "elderly", "skip": "happy", "stomp": "angry",
+    "stamp": "angry", "lumber": "giant", "sashay": "feminine", "waddle": "childish",
+}
+
+# Who moves -> style, when the SUBJECT is such a person ("a child hops": childish; "picks up a
+# child" is not). Plain man/woman/boy/girl/lady carry no style; adjectives ("old", "young")
+# are STYLES words already.
+STYLE_SUBJECTS = {
+    "child": "childish", "children": "childish", "kid": "childish", "kids": "childish",
+    "toddler": "childish", "little girl": "childish", "little boy": "childish",
+    "baby": "childish", "little kid": "childish", "small child": "childish",
+    "grandpa": "elderly", "grandma": "elderly", "grandfather": "elderly",
+    "grandmother": "elderly", "granny": "elderly", "grandad": "elderly",
+    "granddad": "elderly", "pensioner": "elderly", "senior citizen": "elderly",
+    "teenager": "youthful", "teen": "youthful", "teenage boy": "youthful",
+    "teenage girl": "youthful", "adolescent": "youthful", "youngster": "youthful",
+    "youth": "youthful",
+    "thug": "chimpira", "punk": "chimpira", "gangster": "chimpira", "hoodlum": "chimpira",
+    "delinquent": "chimpira", "ogre": "giant", "troll": "giant", "monster": "giant",
+    "ballerina": "feminine", "cheerleader": "active", "athlete": "active",
+}
+
 # Direction words -> the direction text used in templates (longest phrases matched first).
 DIRECTIONS = {
     "forward": "forward", "forwards": "forward", "ahead": "forward", "straight": "forward",
@@ -325,6 +377,7 @@ DIRECTIONS = {
     "back and forth": "back and forth", "up and down": "up and down",
     "around": "around", "up": "up", "upward": "up", "upwards": "up", "down": "down",
     "downward": "down", "in place": "in place", "on the spot": "in place",
+    "away": "away",
 }
 
 # Turning: words after "turn" -> turn text.
@@ -333,7 +386,21 @@ TURNS = {"left": "left", "to the left": "left", "right": "right", "to the right"
 
 NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
            "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
-           "a couple of": 2, "a few": 3, "several": 4, "some": 3, "many": 6, "a dozen": 12}
+           "a couple of": 2, "a few": 3, "several": 4, "some": 3, "many": 6, "a dozen": 12,
+           "thirteen": 13, "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17,
+           "eighteen": 18, "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40,
+           "fifty": 50, "hundred": 100, "a hundred": 100, "half a": 0.5}
+
+# Path prepositions: "across the room", "toward the door" give a locomotion its direction
+# text; those marked True also make a clause with an unknown verb locomotion ("a zombie
+# shambles across the room" walks), "to"/"up"/"down" do not ("talks to the crowd").
+PATHS = {"across": True, "toward": True, "towards": True, "into": True, "through": True,
+         "along": True, "around": True, "round": True, "past": True, "away from": True,
+         "out of": True, "to": False, "up": False, "down": False, "onto": False,
+         "over": False, "up to": False, "back to": False}
+
+# Object verbs that walk when given a path ("carries it forward": walks, arms keep the box).
+HAULS = ("carry", "push", "pull", "drag")
 
 # Repetition words -> count ("again" repeats the previous action).
 REPEATS = {"once": 1, "twice": 2, "thrice": 3, "two times": 2, "three times": 3,
@@ -355,7 +422,7 @@ BODY_NOUNS = {
     "shoulders": "arm",
     "leg": "leg", "legs": "leg", "foot": "leg", "feet": "leg", "knee": "leg", "knees": "leg",
     "ankle": "leg", "ankles": "leg", "toe": "leg", "toes": "leg", "heel": "leg",
-    "head": "head", "neck": "head", "face": "head",
+    "head": "head", "heads": "head", "neck": "head", "face": "head",
     "torso": "torso", "body": "torso", "upper body": "torso",
     "waist": "torso", "chest": "torso", "hips": "torso", "hip": "torso", "trunk": "torso",
     "spine": "torso",
