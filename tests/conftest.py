@@ -39,3 +39,14 @@ def data_dir():
             pytest.fail(f"real data not found at {DATA}")
         pytest.skip(f"real data not found at {DATA}")
     return DATA
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """In CI every environment and data set is there: a skipped test would hide a missing
+    install step, so it counts as a failure."""
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get("CI") and report.skipped:
+        report.outcome = "failed"
+        report.longrepr = f"skipped in CI (counts as a failure): {report.longrepr}"
