@@ -8,6 +8,8 @@ A generator is a function `generate(task: dict, seed: int) -> Motion`; a task ha
 may have "parts" {part: text}, "seconds", "trajectory" (contract JSON), "edit" {"base": Motion,
 "parts": [...], "frames": [start, stop]}. The retrieval baseline is one such function.
 Rows: real test clips (with their captions), the retrieval baseline, and each --generator.
+FID, diversity, R-precision and the physics columns are computed for every row on the same
+texts (one caption per held-out test file), FID against the val split; physics at 20 fps.
 Deterministic: fixed seeds throughout.
 """
 import argparse
@@ -159,7 +161,10 @@ class Retrieval:
         text = task["text"] or " ".join(v for v in task.get("parts", {}).values())
         q = self.encode([text])[0]
         t1 = time.perf_counter()
-        clip = self.clips[int(self.owner[int(np.argmax(self.bank @ q))])]
+        scores = self.bank @ q
+        # many clips share a caption (same content and style): the seed picks among the ties
+        tied = np.unique(self.owner[scores >= scores.max() - 1e-6])
+        clip = self.clips[int(np.random.default_rng(seed).choice(tied))]
         n = int(round(task["seconds"] * clip.motion.fps))
         motion = loop_to_length(clip.motion, n)
         t2 = time.perf_counter()
@@ -227,8 +232,8 @@ def score_recognition(ev, motions, tasks):
 
 
 def score_distribution(ev, motions, texts, reference):
-    """FID against the real training clips, diversity, R-precision (each text ranks its motion
-    among 32) and MM-distance, on the held-out captions: every row scores the same texts."""
+    """FID against the real val clips, diversity, R-precision (each text ranks its motion
+    among 32) and MM-distance, on the held-out test captions: every row scores the same texts."""
     emb = ev.embed(motions)
     out = {"fid": M.fid(emb, reference), "diversity": M.diversity(emb, seed=SEED)}
     try:
@@ -244,7 +249,8 @@ def score_distribution(ev, motions, texts, reference):
 
 
 def score_physical(motions):
-    rows = [M.physical_metrics(m) for m in motions]
+    """At the bench's frame rate for every row: jerk grows with fps^3 for the same noise."""
+    rows = [M.physical_metrics(m.resample(FPS)) for m in motions]
     return {k: _mean([r[k] for r in rows]) for k in rows[0]}
 
 
@@ -260,7 +266,7 @@ def run_row(name, generate, tasks, captions, ev, reference):
     row.update(score_recognition(ev, [m for m, _ in scored], [t for _, t in scored]))
     cap_out = [generate(t, SEED) for t in captions]
     row.update(score_distribution(ev, cap_out, [t["text"] for t in captions], reference))
-    row.update(score_physical(outs))
+    row.update(score_physical(cap_out))          # the same texts as the real row's clips
     ctrl = [M.control_metrics(m, t["trajectory"]) for m, t in zip(outs, tasks) if "trajectory" in t]
     if ctrl:
         row.update({k: _mean([c[k] for c in ctrl]) for k in ctrl[0]})
@@ -328,8 +334,6 @@ def real_for_tasks(clips, tasks):
         same = [c for c in clips if c.labels["content"] == want_c and not c.labels["mirrored"]]
         styled = [c for c in same if STYLE_OF_LABEL.get(c.labels["style"]) == want_s]
         pool = styled or same
-        if not styled:      # no real clip of this style: score the content only
-            t = dict(t, expect={k: v for k, v in t["expect"].items() if k != "style"})
         picked.append((pool[len(picked) % len(pool)].motion, t))
     return picked
 
@@ -341,12 +345,26 @@ def real_row(ev, clips, tasks, captions, reference):
     picked = real_for_tasks(clips, tasks)
     motions = [m for m, _ in picked]
     row = {"name": "real (test split)"}
-    row.update(score_recognition(ev, motions, [t for _, t in picked]))
+    rec = score_recognition(ev, motions, [t for _, t in picked])
+    rec.pop("part_acc")              # content prompts only: see the by-kind table
+    row.update(rec)
     real = [t["real"] for t in captions]
     row.update(score_distribution(ev, real, [t["text"] for t in captions], reference))
     row.update(score_physical(real))
     row["seconds_total"] = round(time.perf_counter() - t0, 1)
     return row
+
+
+def drop_unseen_styles(clips, tasks):
+    """Style is scored only where the held-out data has that content in that style, for
+    every row alike (the evaluator cannot be checked elsewhere)."""
+    from .text.vocabulary import STYLE_OF_LABEL
+    have = {(c.labels["content"], STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"]))
+            for c in clips}
+    for t in tasks:
+        e = t["expect"]
+        if "style" in e and (e.get("content"), e["style"]) not in have:
+            del e["style"]
 
 
 def edit_bases(clips, tasks):
@@ -401,8 +419,8 @@ def report(result):
     rows = result["rows"]
     speed_rows = [r for r in rows if "speed" in r]
     lines = [BEGIN, "", f"`{result['command']}` ({result['date']}, {result['seconds']:.0f} s, "
-             f"{result['tasks']} suite tasks + {result.get('captions', 0)} held-out captions, "
-             f"seed {SEED})", "",
+             f"{result['tasks']} suite tasks ({result.get('style_tasks', 0)} with a style held-out "
+             f"data has) + {result.get('captions', 0)} held-out captions, seed {SEED})", "",
              "Recognition, distribution, physics (lower is better for FID, MM-dist, slide, "
              "float, penetration, jerk, leakage):", "", _table(rows, COLUMNS), "",
              "Part-activity accuracy by prompt kind:", "",
@@ -444,10 +462,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     ev = get_evaluator()
-    train, test = load(args.cache, "train"), load(args.cache, "test")
-    print(f"bench: {len(train)} train / {len(test)} test clips", flush=True)
-    reference = ev.embed([c.motion for c in train])
+    train, val, test = (load(args.cache, s) for s in ("train", "val", "test"))
+    print(f"bench: {len(train)} train / {len(val)} val / {len(test)} test clips", flush=True)
+    # FID against held-out real motion (the val split): copying training clips earns nothing
+    reference = ev.embed([c.motion for c in val])
     tasks = suite()
+    drop_unseen_styles(test, tasks)
     edit_bases(test, tasks)
     captions = caption_tasks(test)
     rows = [real_row(ev, test, tasks, captions, reference)]
@@ -460,6 +480,7 @@ def main(argv=None):
     cmd = "python -m core.bench " + " ".join(argv if argv is not None else sys.argv[1:])
     result = {"command": cmd.strip(), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
               "captions": len(captions),
+              "style_tasks": sum("style" in t["expect"] for t in tasks),
               "seconds": time.perf_counter() - t0, "rows": rows}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(result, indent=1, default=float) + "\n")

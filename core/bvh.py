@@ -83,12 +83,24 @@ def parse_bvh(text, path="<bvh>"):
     if not found:
         raise MotionError(f"{path}: no MOTION section (truncated file?)")
     head, body = text[:found.start()], text[found.end():]
-    lines = [ln.split("#")[0].split("//")[0] for ln in head.splitlines()]
+    lines = [_joint_name_line(ln.split("#")[0].split("//")[0]) for ln in head.splitlines()]
     tokens = " ".join(lines).replace("{", " { ").replace("}", " } ").split()
     names, parents, offsets, channels, end_sites = _parse_hierarchy(tokens, path)
     frames, frame_time = _parse_motion(body, sum(len(c) for c in channels), path)
     return Bvh(names, np.array(parents, dtype=np.int64), np.array(offsets, dtype=np.float64),
                channels, frames, frame_time, end_sites, path)
+
+
+_NAME_LINE = re.compile(r"^(\s*(?:ROOT|JOINT)\s+)([^{}]*?)\s*(\{?)\s*$", re.IGNORECASE)
+
+
+def _joint_name_line(line):
+    """A joint's name is the rest of its ROOT/JOINT line; spaces become '_' ("Bip01 L Thigh"
+    -> "Bip01_L_Thigh"), as Blender's own BVH importer does."""
+    m = _NAME_LINE.match(line)
+    if not m or not m.group(2):
+        return line
+    return m.group(1) + "_".join(m.group(2).split()) + " " + m.group(3)
 
 
 def _parse_hierarchy(tok, path):
@@ -271,23 +283,40 @@ def _fk(bvh, trans, rots):
     return pos, g
 
 
+def _up_axis(d, dominant=1.0):
+    """'Y' or 'Z' when the foot-to-head vector d points clearly along +Y or +Z, else None."""
+    axis = int(np.argmax(np.abs(d)))
+    others = np.delete(np.abs(d), axis)
+    if d[axis] <= 0 or np.abs(d[axis]) < dominant * others.max():
+        return None
+    return {1: "Y", 2: "Z"}.get(axis)
+
+
 def detect_up(bvh, positions=None):
-    """'Y' or 'Z': the axis from a foot to the head at frame 0, by joint names; else 'Y'."""
+    """'Y' or 'Z': the axis from the feet to the head, by joint names; else 'Y'.
+
+    The rest pose (zero rotations) decides when it stands clearly upright (T- or A-pose rigs);
+    rigs whose rest pose is not a standing figure (Bandai: every bone along its local X) are
+    judged by the median over up to 25 frames, so a clip that starts lying down still reads
+    right."""
     low = [n.lower() for n in bvh.names]
     head = [i for i, n in enumerate(low) if "head" in n and "end" not in n]
     feet = [i for i, n in enumerate(low) if any(k in n for k in ("foot", "ankle", "toe"))]
     if not head or not feet:
         return "Y"
+    rest = rest_positions(bvh)
+    up = _up_axis(rest[head[0]] - rest[feet].mean(axis=0), dominant=2.0)
+    if up:
+        return up
     if positions is None:
+        pick = np.unique(np.linspace(0, bvh.num_frames - 1, min(bvh.num_frames, 25)).astype(int))
         positions, _ = _fk(bvh, *local_transforms(bvh.__class__(
-            bvh.names, bvh.parents, bvh.offsets, bvh.channels, bvh.frames[:1],
+            bvh.names, bvh.parents, bvh.offsets, bvh.channels, bvh.frames[pick],
             bvh.frame_time, bvh.end_sites, bvh.path)))
-    d = positions[0, head[0]] - positions[0, feet].mean(axis=0)
-    axis = int(np.argmax(np.abs(d)))
-    if axis == 2 and d[2] > 0:
-        return "Z"
-    if axis == 1 and d[1] > 0:
-        return "Y"
+    d = np.median(positions[:, head[0]] - positions[:, feet].mean(axis=1), axis=0)
+    up = _up_axis(d)
+    if up:
+        return up
     raise MotionError(f"{bvh.path}: cannot tell the up axis (head-foot direction {d.round(2)}); "
                       f"pass up='Y' or up='Z'")
 
@@ -393,6 +422,10 @@ def euler_zxy(q):
     x = np.arcsin(np.clip(m[..., 2, 1], -1.0, 1.0))
     y = np.arctan2(-m[..., 2, 0], m[..., 2, 2])
     z = np.arctan2(-m[..., 0, 1], m[..., 1, 1])
+    # gimbal lock (x = +-90 deg): y and z share one axis; put it all in z
+    lock = np.abs(m[..., 2, 1]) > 1.0 - 1e-9
+    y = np.where(lock, 0.0, y)
+    z = np.where(lock, np.arctan2(m[..., 1, 0], m[..., 0, 0]), z)
     return np.degrees(np.stack([z, x, y], axis=-1))
 
 

@@ -177,8 +177,8 @@ def _read_table(folder):
             data = json.loads(path.read_text(encoding="utf-8"))
         except ValueError as e:
             raise MotionError(f"{path}: not JSON ({e})") from None
-        rows = ([dict(v, file=k) for k, v in data.items()] if isinstance(data, dict)
-                else data)
+        rows = ([dict(v, file=k) if isinstance(v, dict) else v for k, v in data.items()]
+                if isinstance(data, dict) else data)
     else:
         path = folder / "labels.csv"
         with open(path, newline="", encoding="utf-8") as f:

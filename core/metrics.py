@@ -372,27 +372,36 @@ def fid(features_a, features_b):
                             b.mean(0), np.cov(b, rowvar=False))
 
 
+def _pairs(n, num_pairs, rng):
+    """Index pairs (i, j), i != j: two random subsets of size min(num_pairs, n) paired in
+    order (Guo et al.), with any self-pair redrawn; for small n, all n(n-1)/2 pairs."""
+    if n * (n - 1) // 2 <= num_pairs:
+        i, j = np.triu_indices(n, 1)
+        return i, j
+    s = min(int(num_pairs), n)
+    i, j = rng.choice(n, s, replace=False), rng.choice(n, s, replace=False)
+    for k in np.nonzero(i == j)[0]:
+        j[k] = (j[k] + 1 + rng.integers(n - 1)) % n      # any other sample
+    return i, j
+
+
 def diversity(features, num_pairs=300, seed=0):
-    """Mean distance between two random subsets of size min(num_pairs, N), paired in order
-    (Guo et al.; S_d = 300)."""
+    """Mean distance between random pairs of distinct samples (Guo et al.; S_d = 300)."""
     x = _features(features, "diversity", 2)
-    rng = np.random.default_rng(seed)
-    s = min(int(num_pairs), len(x))
-    i, j = rng.choice(len(x), s, replace=False), rng.choice(len(x), s, replace=False)
+    i, j = _pairs(len(x), num_pairs, np.random.default_rng(seed))
     return float(np.linalg.norm(x[i] - x[j], axis=-1).mean())
 
 
 def multimodality(features_per_prompt, num_pairs=10, seed=0):
     """Mean distance between motions generated from the same prompt with different seeds.
 
-    `features_per_prompt`: (C, K, D) or a list of (K_c, D), K_c >= 2; per prompt two random
-    subsets of size min(num_pairs, K_c) are paired (Guo et al.; I = 10)."""
+    `features_per_prompt`: (C, K, D) or a list of (K_c, D), K_c >= 2; per prompt up to
+    `num_pairs` pairs of distinct samples (Guo et al.; I = 10)."""
     rng = np.random.default_rng(seed)
     dists = []
     for c, f in enumerate(features_per_prompt):
         f = _features(f, f"multimodality: prompt {c}", 2)
-        s = min(int(num_pairs), len(f))
-        i, j = rng.choice(len(f), s, replace=False), rng.choice(len(f), s, replace=False)
+        i, j = _pairs(len(f), num_pairs, rng)
         dists.append(np.linalg.norm(f[i] - f[j], axis=-1))
     if not dists:
         raise MotionError("multimodality: no prompts given")

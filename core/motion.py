@@ -5,6 +5,7 @@ A Motion is fps, the pelvis world translation (T, 3) and local unit quaternions 
 (CONTRACT.md sections 1 and 3).
 """
 import json
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -167,9 +168,13 @@ def save_npz(motion, path, with_positions=True):
         data["positions"] = motion.positions()
     path = str(path)
     tmp = path + ".tmp.npz"
-    np.savez(tmp, **data)
-    import os
-    os.replace(tmp, path)        # never leave a half-written file behind
+    try:
+        np.savez(tmp, **data)
+        os.replace(tmp, path)        # never leave a half-written file behind
+    except OSError as e:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise MotionError(f"{path}: cannot write ({e.strerror or e})") from None
 
 
 def load_npz(path):
@@ -195,7 +200,10 @@ def load_npz(path):
         fmt = str(get("format"))
         if fmt != FORMAT:
             raise MotionError(f"{path}: key 'format' is '{fmt}', expected '{FORMAT}'")
-        fps = float(get("fps"))
+        fps_raw = np.asarray(get("fps"))
+        if fps_raw.shape != () or fps_raw.dtype.kind not in "fiu":
+            raise MotionError(f"{path}: key 'fps' must be one number")
+        fps = float(fps_raw)
         if not np.isfinite(fps) or fps <= 0:
             raise MotionError(f"{path}: key 'fps' must be positive, got {fps}")
         names = tuple(str(n) for n in get("joint_names"))

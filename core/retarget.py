@@ -115,8 +115,8 @@ TPOSE_TOLERANCE = 30.0
 
 # ---- mapping ----------------------------------------------------------------------------
 def _bare(name):
-    """Joint name without a namespace prefix ('mixamorig1:Hips' -> 'hips')."""
-    return name.rsplit(":", 1)[-1].lower()
+    """Joint name without a namespace prefix, spaces as '_' ('mixamorig1:Hips' -> 'hips')."""
+    return "_".join(name.rsplit(":", 1)[-1].lower().split())
 
 
 def _resolve(names, wanted):
@@ -159,6 +159,15 @@ def resolve_mapping(bvh, mapping=None):
         raise MotionError(f"mapping names joints that are not SMPL joints: {', '.join(unknown)}")
     idx = {j: (None if mapping.get(j) is None else _resolve(bvh.names, mapping[j]))
            for j in JOINTS}
+    # A mapped joint at its mapped parent's place (CMU's zero-length Neck and LeftShoulder)
+    # gives its bone no direction: interpolate it instead when its one child is mapped.
+    rest = rest_positions(bvh)
+    for j in JOINTS[1:]:
+        p, kids = JOINTS[PARENTS[JOINT_INDEX[j]]], children(JOINT_INDEX[j])
+        if idx[j] is not None and idx[p] is not None and len(kids) == 1 and \
+                idx[JOINTS[kids[0]]] is not None and \
+                np.linalg.norm(rest[idx[j]] - rest[idx[p]]) < 1e-6:
+            idx[j] = None
     present = {j: (bvh.names[i] if i is not None else None) for j, i in idx.items()}
     missing = [j for j in JOINTS if idx[j] is None and j not in _interpolable(present)]
     if missing:
@@ -333,10 +342,18 @@ def leg_length(pos):
     return float(np.mean(out))
 
 
+def leg_scale(pos):
+    """SMPL leg length over the source's: source metres -> SMPL metres for the root."""
+    i = JOINT_INDEX
+    rest_leg = np.linalg.norm(REST_OFFSETS[i["left_knee"]]) + \
+        np.linalg.norm(REST_OFFSETS[i["left_ankle"]])
+    return rest_leg / leg_length(pos)
+
+
 def _clean_fps(fps):
-    """30.00003 (Frame Time 0.0333333) -> 30.0."""
+    """30.00003 (Frame Time 0.0333333) -> 30.0; NTSC rates (29.97 = 30/1.001) stay as they are."""
     r = round(fps)
-    return float(r) if r > 0 and abs(fps - r) < 1e-3 * r else float(fps)
+    return float(r) if r > 0 and abs(fps - r) < 2e-4 * r else float(fps)
 
 
 def _ground_offset(src, pos, contact_height=CONTACT_HEIGHT):
@@ -372,14 +389,14 @@ def retarget(bvh, mapping=None, fps=None, unit="auto", up="auto"):
     local = Q.make_continuous(Q.normalize(local), axis=0)
     # Root: the SMPL hip centre follows the source's, scaled by the leg-length ratio.
     i = JOINT_INDEX
-    rest_leg = (np.linalg.norm(rest[i["left_knee"]]) + np.linalg.norm(rest[i["left_ankle"]]))
-    scale = rest_leg / leg_length(pos)
+    scale = leg_scale(pos)
     hips = [i["left_hip"], i["right_hip"]]
     root = scale * pos[:, hips].mean(axis=1) - Q.rotate(local[:, 0], np.broadcast_to(
         rest[hips].mean(axis=0), (bvh.num_frames, 3)))
     meta = {"source_file": os.path.basename(bvh.path), "mapping": name, "calibration": how}
     motion = Motion(_clean_fps(bvh.fps), root, local, rest.copy(), meta)
-    motion.root_translation[:, 2] += _ground_offset(pos, motion.positions())
+    # compare toes in SMPL metres: the source's unit guess then does not matter
+    motion.root_translation[:, 2] += _ground_offset(scale * pos, motion.positions())
     if fps is not None:
         motion = motion.resample(fps)
     return motion
@@ -415,6 +432,7 @@ def quality(bvh, motion, mapping=None, contact_height=CONTACT_HEIGHT):
         angles.append(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
     angles = np.array(angles)
     toes = list(TOES)
+    src = src * leg_scale(src)               # toe heights in SMPL metres, as retarget() aligns them
     hs = src[:, toes, 2] - src[:, toes, 2].min()
     hm = pos[:, toes, 2]
     contact = hs < contact_height

@@ -163,3 +163,17 @@ def test_cli_llm_fallback_warns_on_stderr(server):
     assert r.returncode == 0
     assert json.loads(r.stdout)["source"] == "rules"
     assert "HTTP 500" in r.stderr and "using the rules" in r.stderr
+
+
+@pytest.mark.parametrize("args,word", [(["--llm", "ftp://x"], "not an http"),
+                                       (["--llm", ""], "not an http"),
+                                       (["--llm", "http://127.0.0.1:9", "--llm-timeout", "-1"],
+                                        "--llm-timeout")])
+def test_cli_bad_llm_options_are_errors(args, word):
+    import subprocess
+    import sys
+    from conftest import ROOT
+    r = subprocess.run([sys.executable, "-m", "core", "decompose", "walks", *args], cwd=ROOT,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.startswith("error:") and word in r.stderr and len(r.stderr.splitlines()) == 1

@@ -417,3 +417,14 @@ def test_metrics_command(tmp_path, capsys):
     traj.write_text(json.dumps({"points": [[0, 0]]}))
     with pytest.raises(MotionError, match="t.json: key 'points'"):
         M.cli_run(parser.parse_args([str(path), "--trajectory", str(traj)]))
+
+
+def test_multimodality_and_diversity_never_pair_a_sample_with_itself():
+    from core.metrics import diversity, multimodality
+    f = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
+    want = (3.0 + 4.0 + 5.0) / 3
+    assert np.isclose(multimodality([f], num_pairs=3), want)
+    assert np.isclose(diversity(f, num_pairs=300), want)
+    big = np.random.default_rng(0).normal(size=(50, 4))
+    for seed in range(5):
+        assert diversity(big, num_pairs=50, seed=seed) > 0.5      # no zero-distance pairs

@@ -164,3 +164,20 @@ def test_forward_kinematics_function_matches_method():
     m = random_motion()
     assert np.array_equal(forward_kinematics(m.root_translation, m.rotations, m.offsets),
                           m.positions())
+
+
+def test_npz_fps_must_be_one_number(tmp_path):
+    for bad in (np.array([30.0, 30.0]), np.array("thirty")):
+        path = _write(tmp_path / "badfps.npz", fps=bad)
+        with pytest.raises(MotionError, match="badfps.npz: key 'fps'"):
+            load_npz(path)
+
+
+def test_npz_unwritable_path_is_one_error_and_leaves_nothing(tmp_path):
+    m = random_motion(3)
+    with pytest.raises(MotionError, match="cannot write"):
+        save_npz(m, tmp_path / "no_such_dir" / "m.npz")
+    (tmp_path / "adir").mkdir()
+    with pytest.raises(MotionError, match="adir: cannot write"):
+        save_npz(m, tmp_path / "adir")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]

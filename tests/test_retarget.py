@@ -246,3 +246,58 @@ def test_coincident_source_joints_are_refused(tmp_path):
     with pytest.raises(MotionError, match="flat.bvh: frame 0: source joints for left_elbow "
                                           "and left_wrist are at the same place"):
         R.retarget_bvh(path)
+
+
+def test_zero_length_source_bones_are_interpolated(tmp_path):
+    """CMU files put Neck and LeftShoulder at their parent's place: those joints are
+    interpolated instead of refused, and every other bone still points along its source."""
+    m = _motion(still=("left_collar", "right_collar", "neck"))
+    b = _rig(m, CMU)
+    b.offsets = b.offsets.copy()
+    for j in ("left_collar", "right_collar", "neck"):
+        k = b.names.index(CMU[j])
+        kids = np.nonzero(b.parents == k)[0]
+        b.offsets[kids] += b.offsets[k]          # same world joints, zero-length bone
+        b.offsets[k] = 0.0
+    path = _write(tmp_path, b, "cmu_zero.bvh")
+    out = R.retarget_bvh(path, mapping="cmu")
+    q = R.quality(read_bvh(path), out, mapping="cmu")
+    assert q["bone_deg"] < 1e-3 and q["flips"] == 0
+
+
+def test_ntsc_frame_rate_is_kept(tmp_path):
+    b = _rig(_motion(12), MIXAMO)
+    b.frame_time = 1001 / 30000
+    assert abs(R.retarget_bvh(_write(tmp_path, b, "ntsc.bvh")).fps - 29.97) < 1e-3
+    b.frame_time = 0.0333333                   # a rounded 30 fps is still 30
+    assert R.retarget_bvh(_write(tmp_path, b, "thirty.bvh")).fps == 30.0
+
+
+def test_joint_names_with_spaces(tmp_path):
+    names = {k: v.replace("mixamorig:Left", "Left ").replace("mixamorig:Right", "Right ")
+             .replace("mixamorig:", "") for k, v in MIXAMO.items() if v}
+    b = _rig(_motion(6), {**{j: j for j in JOINTS}, **names})
+    path = _write(tmp_path, b, "spaces.bvh")
+    assert "JOINT Left UpLeg" in path.read_text()
+    mapping = tmp_path / "map.json"
+    mapping.write_text(json.dumps(names))       # the user's map may keep the spaces
+    out = R.retarget_bvh(path, mapping=str(mapping))
+    assert out.num_frames == 6
+    assert "Left_UpLeg" in read_bvh(path).names
+
+
+def test_up_axis_from_the_rest_pose_when_a_clip_starts_lying_down(tmp_path):
+    from core.bvh import detect_up
+    m = _motion(20)
+    m.rotations[:10, 0] = Q.from_axis_angle([1.0, 0.0, 0.0], np.full(10, np.pi / 2 * 0.9))
+    b = motion_to_bvh(m)                         # Y up, T-pose rest
+    assert detect_up(read_bvh(_write(tmp_path, b, "lying.bvh"))) == "Y"
+
+
+def test_euler_at_gimbal_lock_round_trips():
+    q = Q.mul(Q.from_axis_angle([0, 0, 1], np.radians(30)), Q.from_axis_angle([1, 0, 0],
+                                                                           np.radians(90)))
+    z, x, y = np.radians(euler_zxy(q))
+    back = Q.mul(Q.mul(Q.from_axis_angle([0, 0, 1], z), Q.from_axis_angle([1, 0, 0], x)),
+                 Q.from_axis_angle([0, 1, 0], y))
+    assert np.degrees(Q.angle_between(q, back)) < 1e-6

@@ -1013,10 +1013,14 @@ def cli_arguments(parser):
 
 
 def cli_run(args):
-    if args.llm:
-        from .llm import decompose_llm, DEFAULT_TIMEOUT
+    if args.llm is not None:
+        from .llm import DEFAULT_TIMEOUT, chat_url, decompose_llm
+        chat_url(args.llm)              # a bad address is the user's error, not a fallback
+        timeout = DEFAULT_TIMEOUT if args.llm_timeout is None else args.llm_timeout
+        if not timeout > 0:
+            raise MotionError(f"--llm-timeout must be a positive number of seconds, got {timeout}")
         d = decompose_llm(args.text, args.llm, style=args.style, model=args.llm_model,
-                          timeout=args.llm_timeout or DEFAULT_TIMEOUT)
+                          timeout=timeout)
     else:
         d = decompose(args.text, style=args.style)
     if args.json:
