@@ -424,7 +424,7 @@ def report(result):
              "Recognition, distribution, physics (lower is better for FID, MM-dist, slide, "
              "float, penetration, jerk, leakage):", "", _table(rows, COLUMNS), "",
              "Part-activity accuracy by prompt kind:", "",
-             _table([r for r in rows if "part_acc/paraphrase" in r], KINDS), "",
+             _table([r for r in rows if any(k.startswith("part_acc/") for k in r)], KINDS), "",
              "Control and edits:", "", _table([r for r in rows if "traj_err" in r], CONTROL), "",
              "Seconds per sample (stages of the 6 s samples: text encoding, sampling, "
              "post-processing):", "",
