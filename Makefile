@@ -39,7 +39,7 @@ demo: setup extension
 	$(BIN) tools/demo.py --data $(DATA) --out out/demo
 
 dataset: setup
-	$(BIN) -m core.dataset build --data $(DATA) --cache $(CACHE)
+	$(BIN) -m core dataset build --data $(DATA) --cache $(CACHE)
 
 # Evaluators are trained on real clips only (torch, training env) and exported to ONNX.
 evaluators: setup-train dataset
@@ -47,7 +47,7 @@ evaluators: setup-train dataset
 
 # Scores real data, the retrieval baseline and any generator; writes BENCHMARKS.md + JSON.
 bench: dataset
-	$(BIN) -m core.bench --cache $(CACHE)
+	$(BIN) -m core bench --cache $(CACHE)
 
 clean:
 	rm -rf dist out .pytest_cache

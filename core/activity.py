@@ -4,18 +4,23 @@ One definition, read by the evaluator training code, the scorer and the benchmar
 of a real clip come from its content label (the data has no per-part annotation); mirrored
 clips get the mirrored content first (core.text.vocabulary.CONTENT_MIRROR).
 """
+from .text import vocabulary as V
+
 ARM = ("idle", "raise", "wave", "other")
-LOCOMOTION = ("stand", "walk", "run", "backwards", "sideways", "turn-left", "turn-right", "other")
+LOCOMOTION_CLASSES = ("stand", "walk", "run", "backwards", "sideways", "turn-left", "turn-right",
+                      "other")
 TORSO = ("upright", "bow")
 
 # The classified groups and their class lists, in a fixed order.
-GROUPS = {"left_arm": ARM, "right_arm": ARM, "locomotion": LOCOMOTION, "torso": TORSO}
+GROUPS = {"left_arm": ARM, "right_arm": ARM, "locomotion": LOCOMOTION_CLASSES, "torso": TORSO}
 
-_SIDES = {"left": ("left_arm",), "right": ("right_arm",), "both": ("left_arm", "right_arm")}
+# The dataset contents, in the order of the evaluators' content head: the caption vocabulary's
+# list (core.text.vocabulary.CONTENTS) is the one list.
+CONTENTS = tuple(V.CONTENTS)
 
-# content -> (class of its active arm(s), locomotion class, torso class). Which arm is active
-# comes from the caption vocabulary (core.text.vocabulary.CONTENTS), the one place for sides.
-_CONTENT = {
+# content -> (class of its active arm(s), locomotion class, torso class), for every content of
+# CONTENTS (tests/test_activity.py checks). Which arm is active comes from the vocabulary.
+_CLASSES = {
     "walk": ("idle", "walk", "upright"),
     "run": ("idle", "run", "upright"),
     "dash": ("idle", "run", "upright"),
@@ -46,15 +51,11 @@ _CONTENT = {
 
 def arm_side(content):
     """"left", "right", "both" or None: the arm(s) a content moves, from the vocabulary."""
-    from .text.vocabulary import ACTIONS, CONTENTS as VOCAB
-    action, options = VOCAB[content]
-    spec = ACTIONS[action]
+    action, options = V.CONTENTS[content]
+    spec = V.ACTIONS[action]
     if spec.get("limb") == "arm":
         return options.get("side", spec.get("side"))
     return "both" if "arms" in spec["moves"] else None
-
-
-CONTENTS = tuple(_CONTENT)
 
 
 def content_activity(content, mirrored=False):
@@ -62,14 +63,15 @@ def content_activity(content, mirrored=False):
 
     Mirrored clips carry the mirrored content label already (wave-left-hand <-> right); a
     one-sided content without a sided name (a right-handed punch) swaps its side here."""
-    if content not in _CONTENT:
+    if content not in _CLASSES:
         raise KeyError(f"unknown content '{content}'")
-    arm, loco, torso = _CONTENT[content]
+    arm, loco, torso = _CLASSES[content]
     side = arm_side(content)
     sided_name = "left" in content.split("-") or "right" in content.split("-")
     if mirrored and side in ("left", "right") and not sided_name:
-        side = "left" if side == "right" else "right"
+        side = V.mirror_side(side)
     out = {"left_arm": "idle", "right_arm": "idle", "locomotion": loco, "torso": torso}
-    for group in _SIDES.get(side, ()):
-        out[group] = arm
+    if side is not None:
+        for group in V.role_parts("arm", side):     # the arm groups are named like the parts
+            out[group] = arm
     return out

@@ -1,7 +1,7 @@
 """The benchmark: a fixed suite of prompts scored the same way for real data, the retrieval
 baseline and every generator (`make bench`).
 
-    python -m core.bench [--cache DIR] [--generator MODULE:FUNCTION] [--out BENCHMARKS.md]
+    python -m core bench [--cache DIR] [--generator MODULE:FUNCTION] [--out BENCHMARKS.md]
                          [--json benchmarks/bench.json]
 
 A generator is a function `generate(task: dict, seed: int) -> Motion`; a task has "text", and
@@ -9,11 +9,10 @@ may have "parts" {part: text}, "seconds", "trajectory" (contract JSON), "edit" {
 "parts": [...], "frames": [start, stop]}. The retrieval baseline is one such function.
 Rows: real test clips (with their captions), the retrieval baseline, and each --generator.
 FID, diversity, R-precision and the physics columns are computed for every row on the same
-texts (one caption per held-out test file), FID against the val split; physics at 20 fps.
+texts (one caption per held-out test file), FID against the val split; physics at the
+training rate (core.dataset.TRAIN_FPS, 20 fps).
 Deterministic: fixed seeds throughout.
 """
-import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -22,11 +21,12 @@ import numpy as np
 
 from . import metrics as M
 from .activity import GROUPS
+from .atomic import write_json, write_text
+from .dataset import TRAIN_FPS
 from .motion import Motion
+from .paths import BENCH_JSON, BENCHMARKS_MD, DEFAULT_CACHE
 
-ROOT = Path(__file__).resolve().parents[1]
 SEED = 0
-FPS = 20.0
 SEEDS = (0, 1, 2)                # multimodality: the same prompt with these seeds
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 
@@ -250,7 +250,7 @@ def score_distribution(ev, motions, texts, reference):
 
 def score_physical(motions):
     """At the bench's frame rate for every row: jerk grows with fps^3 for the same noise."""
-    rows = [M.physical_metrics(m.resample(FPS)) for m in motions]
+    rows = [M.physical_metrics(m.resample(TRAIN_FPS)) for m in motions]
     return {k: _mean([r[k] for r in rows]) for k in rows[0]}
 
 
@@ -446,20 +446,23 @@ def write_report(text, path):
         new = old[:old.index(BEGIN)] + text + old[old.index(END) + len(END):]
     else:
         new = old.rstrip() + "\n\n## Benchmark (`make bench`)\n\n" + text + "\n"
-    path.write_text(new, encoding="utf-8")
+    write_text(path, new)
 
 
-def main(argv=None):
-    from .dataset import DEFAULT_CACHE, load
+def cli_arguments(parser):
+    parser.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    parser.add_argument("--generator", action="append", default=[], metavar="MODULE:FUNCTION",
+                        help="a generator to score (repeatable)")
+    parser.add_argument("--out", default=str(BENCHMARKS_MD),
+                        help="Markdown report; only its bench section is replaced")
+    parser.add_argument("--json", default=str(BENCH_JSON), help="all numbers as JSON")
+    parser.add_argument("--no-baseline", action="store_true",
+                        help="skip the retrieval baseline row")
+
+
+def cli_run(args):
+    from .dataset import load
     from .evaluate import get_evaluator
-    ap = argparse.ArgumentParser(prog="python -m core.bench", description=__doc__.splitlines()[0])
-    ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
-    ap.add_argument("--generator", action="append", default=[], metavar="MODULE:FUNCTION",
-                    help="a generator to score (repeatable)")
-    ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
-    ap.add_argument("--json", default=str(ROOT / "benchmarks" / "bench.json"))
-    ap.add_argument("--no-baseline", action="store_true", help="skip the retrieval baseline row")
-    args = ap.parse_args(argv)
     t0 = time.perf_counter()
     ev = get_evaluator()
     train, val, test = (load(args.cache, s) for s in ("train", "val", "test"))
@@ -477,17 +480,27 @@ def main(argv=None):
     for name, gen in gens:
         rows.append(run_row(name, gen, tasks, captions, ev, reference))
         print(f"  {name}: done ({rows[-1]['seconds_total']} s)", flush=True)
-    cmd = "python -m core.bench " + " ".join(argv if argv is not None else sys.argv[1:])
-    result = {"command": cmd.strip(), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
+    result = {"command": _command(args), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
               "captions": len(captions),
               "style_tasks": sum("style" in t["expect"] for t in tasks),
               "seconds": time.perf_counter() - t0, "rows": rows}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.json).write_text(json.dumps(result, indent=1, default=float) + "\n")
+    write_json(args.json, result)
     write_report(report(result), args.out)
     print(report(result))
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def _command(args):
+    """The command line that reproduces this run (recorded in the report)."""
+    words = ["python -m core bench", f"--cache {args.cache}"]
+    words += [f"--generator {g}" for g in args.generator]
+    words += ["--no-baseline"] if args.no_baseline else []
+    words += [] if args.out == str(BENCHMARKS_MD) else [f"--out {args.out}"]
+    words += [] if args.json == str(BENCH_JSON) else [f"--json {args.json}"]
+    return " ".join(words)
+
+
+if __name__ == "__main__":          # `python -m core.bench ...` = `python -m core bench ...`
+    from .cli import main
+    sys.exit(main(["bench", *sys.argv[1:]]))

@@ -9,7 +9,6 @@ to Blender +Y), so the conversion is a +90 degree turn about X: (x, y, z) -> (x,
 `write_bvh` writes the inverse (Y up, metres), which Blender's importer reads as it is.
 """
 import lzma
-import os
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -17,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import quat as Q
+from .atomic import write_text
 from .errors import MotionError
 
 CHANNEL_NAMES = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
@@ -401,19 +401,7 @@ def format_bvh(bvh):
 
 def save_bvh(bvh, path):
     """Write a Bvh value atomically (a temporary file, then os.replace)."""
-    _write_atomic(format_bvh(bvh), str(path))
-
-
-def _write_atomic(text, path):
-    tmp = path + ".tmp"
-    try:
-        with open(tmp, "w", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except OSError as e:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise MotionError(f"{path}: cannot write ({e.strerror or e})") from None
+    write_text(path, format_bvh(bvh))
 
 
 def euler_zxy(q):

@@ -17,6 +17,7 @@ COMMANDS = {
     "describe": (".text.describe", "describe a motion .npz in words, per part and period"),
     "dataset": (".dataset", "build or inspect the training-set cache (build, stats)"),
     "metrics": (".metrics", "physical (and with --trajectory, path) metrics of motion .npz files"),
+    "bench": (".bench", "score real data, the retrieval baseline and generators (BENCHMARKS.md)"),
 }
 
 

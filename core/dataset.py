@@ -1,7 +1,7 @@
 """The training-set cache: labelled BVH clips, retargeted to SMPL, mirrored, split by file.
 
-    python -m core.dataset build [--data DIR] [--cache DIR] [--fps N] [--workers 2] [--force]
-    python -m core.dataset stats [--cache DIR]
+    python -m core dataset build [--data DIR] [--cache DIR] [--fps N] [--workers 2] [--force]
+    python -m core dataset stats [--cache DIR]
 
 A "labelled" folder is one of (searched in DIR itself, else in each of its sub-folders):
 - the Bandai Namco layout: `cfg/content_label.txt` and `cfg/style_label.txt` (one label a line;
@@ -22,7 +22,6 @@ The cache (never inside the repository or the data folder):
 Each source file yields two clips, itself and its mirror (labels swapped left <-> right); both
 always fall in the same split.
 """
-import argparse
 import csv
 import hashlib
 import json
@@ -35,25 +34,27 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_json, write_npz
 from .errors import MotionError
 from .motion import Motion, load_npz, mirror, save_npz
+from .paths import DEFAULT_CACHE, DEFAULT_DATA, REPO_ROOT
 from .skeleton import NUM_JOINTS
+from .text.vocabulary import mirror_content
 
 FORMAT = "smpl22-dataset/1"
 VERSION = 1
 # 20 fps, measured by tools/fps_study.py on 106 real clips: a 30->20->30 round trip moves joints
 # by 1.3 mm on average (p95 6 mm), changes 1.2% of the foot-contact labels, and 0.15% of the
 # joint-velocity energy lies above 10 Hz; 20 fps cuts sequences by a third and attention cost
-# by 2.25x, and it is HumanML3D's rate (the papers' models and evaluators).
+# by 2.25x, and it is HumanML3D's rate (the papers' models and evaluators). The one definition:
+# the evaluators' features and the bench's physics read it from here; a trained model records
+# the rate it was trained at in its own config.
 TRAIN_FPS = 20.0
 SPLITS = ("train", "val", "test")
 FRACTIONS = (0.8, 0.1, 0.1)
 SEED = 0
 MIN_CELL = 3            # a content x style cell this big gets its own val and test files
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_DATA = REPO_ROOT.parent / "shared" / "datasets" / "bandai-namco-research-motion"
-DEFAULT_CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "text2motion"
 # The retargeted values depend on these modules: a change in any of them invalidates the cache.
 _RETARGET_SOURCES = ("retarget.py", "bvh.py", "motion.py", "quat.py", "skeleton.py")
 _LABEL_KEYS = ("dataset", "content", "style", "file", "mirrored")
@@ -76,20 +77,8 @@ class Source:
 
 
 # ---- labels -------------------------------------------------------------------------------
-def mirror_content(label):
-    """The content label of the mirrored motion: left <-> right (walk-left <-> walk-right,
-    wave-left-hand <-> wave-right-hand, walk-turn-left <-> walk-turn-right, ...). Known
-    contents come from the caption vocabulary (its CONTENT_MIRROR); other datasets' labels
-    swap their left/right words the same way."""
-    from .text.vocabulary import CONTENT_MIRROR
-    if label in CONTENT_MIRROR:
-        return CONTENT_MIRROR[label]
-    swap = {"left": "right", "right": "left"}
-    sep = "_" if "_" in label and "-" not in label else "-"
-    return sep.join(swap.get(w, w) for w in label.replace("_", "-").split("-"))
-
-
 def mirror_labels(labels):
+    """The labels of the mirrored clip (core.text.vocabulary.mirror_content: left <-> right)."""
     out = dict(labels)
     out["content"] = mirror_content(labels["content"])
     out["mirrored"] = not labels.get("mirrored", False)
@@ -318,7 +307,7 @@ def build(data_dir=DEFAULT_DATA, cache_dir=DEFAULT_CACHE, fps=TRAIN_FPS, workers
                 "skipped": warnings + [f"skipped {sources[i].path}: {e}"
                                        for i, e in failed.items()],
                 "seconds": round(time.perf_counter() - t0, 1)}
-    _write_json(cache_dir / "manifest.json", manifest)
+    write_json(cache_dir / "manifest.json", manifest)
     log(format_stats(cache_dir))
     log(f"built {cache_dir} in {manifest['seconds']:.1f} s")
     return manifest
@@ -387,16 +376,8 @@ def _write_split(cache_dir, split, motions, labels):
         "starts": starts, "lengths": lengths,
     }
     cache_dir.mkdir(parents=True, exist_ok=True)
-    tmp = cache_dir / f"{split}.tmp.npz"
-    np.savez(tmp, **arrays)
-    os.replace(tmp, cache_dir / f"{split}.npz")
-    _write_json(cache_dir / f"{split}.json", labels)
-
-
-def _write_json(path, data):
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1), encoding="utf-8")
-    os.replace(tmp, path)
+    write_npz(cache_dir / f"{split}.npz", **arrays)
+    write_json(cache_dir / f"{split}.json", labels)
 
 
 def _warn(message):
@@ -408,7 +389,7 @@ def _read_manifest(cache_dir, required=True):
     path = Path(cache_dir).expanduser() / "manifest.json"
     if not path.is_file():
         if required:
-            raise MotionError(f"{path}: no dataset cache here (run: python -m core.dataset build)")
+            raise MotionError(f"{path}: no dataset cache here (run: python -m core dataset build)")
         return None
     try:
         m = json.loads(path.read_text(encoding="utf-8"))
@@ -420,7 +401,7 @@ def _read_manifest(cache_dir, required=True):
         if required:
             raise MotionError(f"{path}: stale cache (format {m.get('format')} version "
                               f"{m.get('version')}, expected {FORMAT} version {VERSION}); "
-                              f"rebuild with: python -m core.dataset build")
+                              f"rebuild with: python -m core dataset build")
         return None
     return m
 
@@ -444,7 +425,7 @@ def load_arrays(cache_dir=DEFAULT_CACHE, split="train"):
         labels = json.loads((cache_dir / f"{split}.json").read_text(encoding="utf-8"))
     except (OSError, ValueError, KeyError) as e:
         raise MotionError(f"{path}: unreadable split ({type(e).__name__}: {e}); rebuild with: "
-                          f"python -m core.dataset build --force") from None
+                          f"python -m core dataset build --force") from None
     if len(labels) != len(out["lengths"]):
         raise MotionError(f"{path}: {len(out['lengths'])} clips but {len(labels)} labels")
     out["labels"] = labels
@@ -521,17 +502,6 @@ def cli_run(args):
     return 0
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m core.dataset", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    cli_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return cli_run(args)
-    except MotionError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":          # `python -m core.dataset ...` = `python -m core dataset ...`
+    from .cli import main
+    sys.exit(main(["dataset", *sys.argv[1:]]))

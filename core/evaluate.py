@@ -14,32 +14,29 @@ import numpy as np
 
 from .errors import MotionError
 from .features import motion_features
+from .paths import EVALUATORS_DIR as MODEL_DIR
+from .runtime import session
 
-MODEL_DIR = Path(__file__).resolve().parents[1] / "models" / "evaluators"
+REBUILD = "make evaluators"
 
 
 class Evaluator:
     def __init__(self, model_dir=MODEL_DIR):
-        import onnxruntime as ort
         self.dir = Path(model_dir)
         info_path = self.dir / "evaluators.json"
         if not info_path.exists():
-            raise MotionError(f"{info_path}: evaluators not trained (make evaluators)")
+            raise MotionError(f"{info_path}: evaluators not trained ({REBUILD})")
         self.info = json.loads(info_path.read_text())
         self.heads = self.info["heads"]
         self.max_frames = int(self.info["max_frames"])
-        opts = ort.SessionOptions()
-        opts.intra_op_num_threads = 1        # deterministic, bit for bit
-        opts.inter_op_num_threads = 1
 
-        def session(name):
+        def optional(name):          # a model not trained yet is None until it is asked for
             path = self.dir / name
-            return ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"]) \
-                if path.exists() else None
+            return session(path, rebuild=REBUILD, what="evaluator") if path.exists() else None
 
-        self._cls = session("classifier.onnx")
-        self._ret = session("retrieval.onnx")
-        self._txt = session("text_projection.onnx")
+        self._cls = optional("classifier.onnx")
+        self._ret = optional("retrieval.onnx")
+        self._txt = optional("text_projection.onnx")
 
     def _features(self, motion):
         f = motion_features(motion)

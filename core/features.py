@@ -1,7 +1,8 @@
 """Motion features for the evaluators: rig-independent, heading-invariant, per frame.
 
 Computed from world joint positions only, so any contract .npz (real, retrieved or generated)
-is featurised the same way. Frames are resampled to EVAL_FPS first.
+is featurised the same way. Frames are resampled to the training rate (core.dataset.TRAIN_FPS)
+first: the evaluators were trained on the cache's clips.
 
 Per frame (FEATURE_DIM = 137):
     22 x 3  joint positions relative to the pelvis' ground point, in the body's heading frame
@@ -12,10 +13,10 @@ Per frame (FEATURE_DIM = 137):
 """
 import numpy as np
 
+from .analysis import heading
+from .dataset import TRAIN_FPS
 from .motion import foot_contacts, resample_indices
-from .text.descriptors import heading
 
-EVAL_FPS = 20.0
 FEATURE_DIM = 22 * 3 * 2 + 1 + 4
 
 
@@ -32,11 +33,11 @@ def _to_heading_frame(v, yaw):
 def frame_features(positions, fps):
     """(T, FEATURE_DIM) float32 features of world positions (T, 22, 3) sampled at `fps`."""
     positions = np.asarray(positions, dtype=np.float64)
-    if abs(fps - EVAL_FPS) > 1e-6:
-        positions = _resample_positions(positions, fps, EVAL_FPS)
-        fps = EVAL_FPS
+    if abs(fps - TRAIN_FPS) > 1e-6:
+        positions = _resample_positions(positions, fps, TRAIN_FPS)
+        fps = TRAIN_FPS
     T = positions.shape[0]
-    yaw = heading(positions)         # hips + shoulders, unwrapped (core.text.descriptors)
+    yaw = heading(positions)         # hips + shoulders, unwrapped (core.analysis)
     ground = positions[:, :1].copy()
     ground[..., 2] = 0.0
     local = _to_heading_frame(positions - ground, yaw)

@@ -175,18 +175,13 @@ def heading_difference(a, b):
     return np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))))
 
 
-def pelvis_heading(motion):
-    """(T,) heading of the pelvis in radians (core.quat.yaw: 0 = facing -Y)."""
-    return Q.yaw(motion.rotations[:, 0])
-
-
 def facing_error(motion, target_heading):
     """Mean and max angle (degrees) between the pelvis heading and (T,) target headings (rad)."""
     target_heading = np.asarray(target_heading, dtype=np.float64)
     if target_heading.shape != (motion.num_frames,):
         raise MotionError(f"facing_error: {target_heading.shape} target headings for "
                           f"{motion.num_frames} frames")
-    d = np.rad2deg(heading_difference(pelvis_heading(motion), target_heading))
+    d = np.rad2deg(heading_difference(Q.yaw(motion.rotations[:, 0]), target_heading))
     return {"facing_err_deg": float(d.mean()), "facing_err_max_deg": float(d.max())}
 
 

@@ -5,12 +5,12 @@ A Motion is fps, the pelvis world translation (T, 3) and local unit quaternions 
 (CONTRACT.md sections 1 and 3).
 """
 import json
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import quat as Q
+from .atomic import write_npz
 from .errors import MotionError
 from .skeleton import JOINTS, MIRROR, NUM_JOINTS, PARENTS, REST_OFFSETS, TOES, FEET
 
@@ -166,15 +166,7 @@ def save_npz(motion, path, with_positions=True):
     }
     if with_positions:
         data["positions"] = motion.positions()
-    path = str(path)
-    tmp = path + ".tmp.npz"
-    try:
-        np.savez(tmp, **data)
-        os.replace(tmp, path)        # never leave a half-written file behind
-    except OSError as e:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise MotionError(f"{path}: cannot write ({e.strerror or e})") from None
+    write_npz(path, **data)          # never leave a half-written file behind
 
 
 def load_npz(path):

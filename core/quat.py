@@ -134,10 +134,20 @@ def slerp(a, b, t):
     return normalize(wa * a + wb * b)
 
 
+# Heading (yaw): radians about +Z, 0 = facing -Y (the rest pose), growing counter-clockwise
+# seen from above, i.e. when the character turns to its left. The one definition: rotations,
+# body axes, paths and metrics all read it from these two functions.
+
+def heading_of(direction):
+    """Heading of horizontal direction vectors (..., 2 or 3): 0 = -Y, + = turned left."""
+    direction = np.asarray(direction)
+    return np.arctan2(direction[..., 0], -direction[..., 1])
+
+
 def yaw(q):
-    """Heading angle (radians, about +Z) of the forward axis -Y rotated by q; 0 = facing -Y."""
+    """Heading of the forward axis -Y rotated by q (the pelvis' facing for a root rotation)."""
     f = rotate(q, np.broadcast_to(np.array([0.0, -1.0, 0.0]), q.shape[:-1] + (3,)))
-    return np.arctan2(f[..., 0], -f[..., 1])
+    return heading_of(f)
 
 
 def from_yaw(angle_rad):

@@ -64,6 +64,9 @@ def _rest_offsets():
 REST_OFFSETS = _rest_offsets()
 REST_OFFSETS.setflags(write=False)
 
+# The character's own sides, as in the left_/right_ prefixes of joint and part names.
+SIDES = ("left", "right")
+
 # Index of each joint's left/right counterpart (itself for centre joints).
 MIRROR = np.array([JOINT_INDEX[_mirror_name(n)] for n in JOINTS], dtype=np.int64)
 

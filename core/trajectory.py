@@ -8,9 +8,10 @@
 `sample_path` turns it into one ground-plane position and one heading per frame; the generator
 (as its control signal) and the control metrics (as their target) both use it.
 
-Headings are radians about +Z in the convention of core.quat.yaw: 0 = facing -Y, +pi/2 =
-facing +X. "path" faces along the polyline's tangent, "fixed" keeps the direction of the first
-segment (the character strafes along the rest), a number is a constant heading in degrees.
+Headings are radians about +Z in the convention of core.quat (heading_of, yaw): 0 = facing
+-Y, +pi/2 = facing +X. "path" faces along the polyline's tangent, "fixed" keeps the direction
+of the first segment (the character strafes along the rest), a number is a constant heading
+in degrees.
 """
 import json
 import numbers
@@ -18,6 +19,7 @@ import numbers
 import numpy as np
 
 from .errors import MotionError
+from .quat import heading_of
 
 FACINGS = ("path", "fixed")
 
@@ -118,7 +120,7 @@ def sample_path(traj, num_frames, fps):
     pts = t["points"]
     seg = np.diff(pts, axis=0)
     seg_len = np.linalg.norm(seg, axis=-1)
-    seg_heading = _fill_degenerate(np.arctan2(seg[:, 0], -seg[:, 1]), seg_len > 1e-9)
+    seg_heading = _fill_degenerate(heading_of(seg), seg_len > 1e-9)
     duration = (num_frames - 1) / fps
 
     if t["times"] is None:

@@ -5,11 +5,9 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-DATA = Path(os.environ.get("MOTION_DATA", ROOT.parent / "shared" / "datasets" /
-                           "bandai-namco-research-motion"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+# DATA honours $MOTION_DATA (core.paths.DEFAULT_DATA)
+from core.paths import DEFAULT_DATA as DATA, REPO_ROOT as ROOT  # noqa: E402, F401
 
 
 def bandai_files(dataset=2, content=None, style=None):

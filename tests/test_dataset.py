@@ -14,8 +14,10 @@ import pytest
 from conftest import DATA, ROOT, bandai_files
 from core import dataset as D
 from core import quat as Q
+from core.cli import main as cli_main
 from core.errors import MotionError
 from core.motion import mirror, rest_motion
+from core.text.vocabulary import mirror_content
 
 FPS = D.TRAIN_FPS
 # 3 files of one content x style cell (gets train, val and test), 3 single files of others.
@@ -264,8 +266,8 @@ def test_split_rules_are_deterministic_and_stratified():
     ("raise-up-right-hand", "raise-up-left-hand"), ("wave-both-hands", "wave-both-hands"),
     ("walk", "walk"), ("bye", "bye"), ("turn_left", "turn_right")])
 def test_mirror_content(label, want):
-    assert D.mirror_content(label) == want
-    assert D.mirror_content(D.mirror_content(label)) == label
+    assert mirror_content(label) == want
+    assert mirror_content(mirror_content(label)) == label
 
 
 # ---- bad input: one line, nothing written ------------------------------------------------------
@@ -279,11 +281,11 @@ def test_bad_inputs_write_nothing(tmp_path, capsys):
     with pytest.raises(MotionError, match="no labelled BVH"):
         D.build(tmp_path / "plain", tmp_path / "empty_cache", log=lambda *a: None)
     assert not (tmp_path / "empty_cache").exists()
-    assert D.main(["build", "--data", str(tmp_path / "nope"), "--cache",
+    assert cli_main(["dataset", "build", "--data", str(tmp_path / "nope"), "--cache",
                    str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and "nope" in err[0]
-    assert D.main(["stats", "--cache", str(tmp_path / "c")]) == 2
+    assert cli_main(["dataset", "stats", "--cache", str(tmp_path / "c")]) == 2
     assert "no dataset cache" in capsys.readouterr().err
 
 
@@ -303,5 +305,5 @@ def test_stale_cache_is_detected_and_rebuilt(tmp_path, capsys):
     (data / "b.bvh").write_text("FRAMES 33 SEED 1")
     D.build(data, cache, retarget=fake_retarget, workers=1, log=lambda *a: None)
     assert sorted(D.load_arrays(cache, "train")["lengths"]) == [10, 10, 33, 33]
-    assert D.main(["stats", "--cache", str(cache)]) == 0
+    assert cli_main(["dataset", "stats", "--cache", str(cache)]) == 0
     assert "2 files -> 4 clips" in capsys.readouterr().out

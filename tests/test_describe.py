@@ -9,13 +9,12 @@ import pytest
 
 from conftest import ROOT
 from core import quat as Q
+from core.analysis import body_scale, clips, heading, limb_angle, pose_descriptors, turning_points
 from core.errors import MotionError
 from core.motion import Motion, mirror, rest_motion, save_npz
 from core.skeleton import JOINT_INDEX as J, PARTS
 from core.text import vocabulary as V
 from core.text.describe import describe, part_activity
-from core.text.descriptors import (body_scale, clips, heading, limb_angle, pose_descriptors,
-                                   turning_points)
 
 FPS = 30.0
 X, Y, Z = np.eye(3)
@@ -379,3 +378,17 @@ def test_real_wave_left_hand_clip_is_described_in_words(data_dir):
     mirrored = describe(mirror(m))                     # the mirror image waves the right hand
     assert mirrored["parts"]["right_arm"].startswith("waves the right hand")
     assert mirrored["parts"]["left_arm"] == V.IDLE["left_arm"]
+
+
+def test_facts_are_numbers_apart_from_the_words():
+    """The facts of a window need no words: the generator's guidance reads them directly."""
+    from core.text.describe import motion_facts
+    m = glide(3.0, 3.0)
+    whole = motion_facts(m)
+    assert whole["locomotion"] and whole["distance"] > 2.0
+    assert all(isinstance(v, (bool, int, float, list)) for v in whole.values())
+    assert {k: round(v, 3) if isinstance(v, float) else v for k, v in whole.items()} == \
+        describe(m)["facts"]
+    assert motion_facts(m, 0, 30)["frames"] == 30
+    with pytest.raises(MotionError, match="not inside"):
+        motion_facts(m, 10, 10)

@@ -5,7 +5,8 @@ import pytest
 from conftest import DATA
 from core import quat as Q
 from core.activity import GROUPS, content_activity
-from core.features import EVAL_FPS, FEATURE_DIM, motion_features
+from core.dataset import TRAIN_FPS
+from core.features import FEATURE_DIM, motion_features
 from core.motion import rest_motion
 
 
@@ -53,7 +54,7 @@ def held_out(data_dir):
     for s in sources:
         if split[(s.dataset, s.file)] == "test" and per.get(s.content, 0) < 2:
             per[s.content] = per.get(s.content, 0) + 1
-            picked.append((s, retarget_bvh(s.path, fps=EVAL_FPS)))
+            picked.append((s, retarget_bvh(s.path, fps=TRAIN_FPS)))
     return picked
 
 
@@ -68,7 +69,7 @@ def test_evaluator_recognises_held_out_real_clips(held_out):
     assert len(held_out) == 20
     assert content >= 0.85 and np.mean(parts) >= 0.9, (content, np.mean(parts))
     # mirrored clips: the mirrored label (wave-left-hand <-> wave-right-hand)
-    from core.dataset import mirror_content
+    from core.text.vocabulary import mirror_content
     mirrored = ev.classify([m.mirrored() for m in motions])
     acc = np.mean([p["content"] == mirror_content(s.content) for (s, _), p in zip(held_out, mirrored)])
     assert acc >= 0.85, acc

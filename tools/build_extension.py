@@ -13,7 +13,8 @@ import sys
 import tomllib
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.paths import REPO_ROOT  # noqa: E402
 
 
 class BuildError(RuntimeError):
@@ -38,13 +39,13 @@ def run_tool(*args):
                           text=True)
 
 
-def validate(source=ROOT):
+def validate(source=REPO_ROOT):
     """(ok, message) of Blender's manifest validator on `source`."""
     r = run_tool("validate", str(source))
     return r.returncode == 0, (r.stdout + r.stderr).strip()
 
 
-def build(out_dir, split_platforms=False, source=ROOT):
+def build(out_dir, split_platforms=False, source=REPO_ROOT):
     """Build into `out_dir`; returns the list of zip paths written."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -67,7 +68,7 @@ def build(out_dir, split_platforms=False, source=ROOT):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "dist"), help="output folder (default: dist/)")
+    ap.add_argument("--out", default=str(REPO_ROOT / "dist"), help="output folder (default: dist/)")
     ap.add_argument("--split-platforms", action="store_true", help="one zip per platform")
     ap.add_argument("--check", action="store_true", help="only validate blender_manifest.toml")
     args = ap.parse_args(argv)

@@ -9,15 +9,14 @@ ground plane, camera and light, renders a few frames headless to PNG plus a 2x2 
 and saves the scene as demo.blend. Prints where the files are.
 """
 import argparse
-import importlib.util
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_DATA = ROOT.parent / "shared" / "datasets" / "bandai-namco-research-motion"
+from extension_loader import load_extension     # tools/ is this script's folder
+
 DEFAULT_CLIP = ("Bandai-Namco-Research-Motiondataset-2/data/"
                 "dataset-2_wave-right-hand_normal_001.bvh.xz")
 
@@ -28,16 +27,6 @@ RADII = {"pelvis": 0.11, "spine1": 0.12, "spine2": 0.13, "spine3": 0.13, "neck":
 # Workbench colours: the character's left blue, right orange, centre grey (side checks by eye).
 COLOURS = {"left": (0.25, 0.45, 0.9, 1.0), "right": (0.95, 0.5, 0.15, 1.0),
            "centre": (0.75, 0.75, 0.72, 1.0), "ground": (0.35, 0.37, 0.35, 1.0)}
-
-
-def load_extension():
-    """The repository root imported as the package `text2motion` (what Blender installs)."""
-    spec = importlib.util.spec_from_file_location("text2motion", ROOT / "__init__.py",
-                                                  submodule_search_locations=[str(ROOT)])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["text2motion"] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def _side(bone):
@@ -161,11 +150,13 @@ def contact_sheet(bpy, paths, out, size):
 
 
 def main(argv=None):
+    ext = load_extension()          # the add-on and its core as Blender imports them (no bpy yet)
+    from text2motion.core.paths import DEFAULT_DATA, REPO_ROOT
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(DEFAULT_DATA), help="Bandai dataset folder")
     ap.add_argument("--clip", default=DEFAULT_CLIP,
                     help="BVH (.bvh or .bvh.xz), relative to --data")
-    ap.add_argument("--out", default=str(ROOT / "out" / "demo"), help="output folder")
+    ap.add_argument("--out", default=str(REPO_ROOT / "out" / "demo"), help="output folder")
     ap.add_argument("--frames", type=int, default=4, help="frames to render (spread over the clip)")
     ap.add_argument("--size", default="640x480", help="render size WxH")
     args = ap.parse_args(argv)
@@ -175,7 +166,6 @@ def main(argv=None):
 
     import bpy
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    ext = load_extension()
     from text2motion.core.errors import MotionError
     from text2motion.core.motion import save_npz
     from text2motion.core.retarget import retarget_bvh

@@ -14,7 +14,6 @@ waving in dataset-1 bye/byebye, which wrist moves most in a one-hand clip).
 Prints the command line, per-check counts and accuracies; exit status 1 if a target is missed.
 """
 import argparse
-import os
 import sys
 import time
 from collections import defaultdict
@@ -22,10 +21,8 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-DEFAULT_DATA = Path(os.environ.get("MOTION_DATA", ROOT.parent / "shared" / "datasets" /
-                                   "bandai-namco-research-motion"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.paths import DEFAULT_DATA  # noqa: E402
 
 ARM_CONTENTS = ("wave-both-hands", "wave-left-hand", "wave-right-hand",
                 "raise-up-both-hands", "raise-up-left-hand", "raise-up-right-hand")

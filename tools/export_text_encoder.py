@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.paths import TEXT_ENCODER_DIR  # noqa: E402
 from core.text.encoder import MAX_TOKENS  # noqa: E402  (one definition of the truncation)
 
 OPSET = 17
@@ -206,7 +206,7 @@ def find_apache_license():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=ROOT / "models" / "text_encoder")
+    ap.add_argument("--out", type=Path, default=TEXT_ENCODER_DIR)
     ap.add_argument("--variant", choices=VARIANTS, default="int8-weights",
                     help="which graph ships (all are measured and listed in README.md)")
     args = ap.parse_args(argv)

@@ -21,10 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
 
-from core.dataset import DEFAULT_DATA, discover  # noqa: E402
+from core.dataset import discover  # noqa: E402
 from core.motion import foot_contacts, resample  # noqa: E402
+from core.paths import DEFAULT_DATA  # noqa: E402
 from core.skeleton import JOINTS  # noqa: E402
 
 SRC_FPS, LOW_FPS, CUTOFF_HZ = 30.0, 20.0, 10.0

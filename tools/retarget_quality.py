@@ -11,7 +11,6 @@ flips, largest frame-to-frame rotation step. Per row: frame-weighted mean of bon
 worst clip for the rest.
 """
 import argparse
-import os
 import sys
 import time
 from multiprocessing import Pool
@@ -19,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.paths import DEFAULT_DATA  # noqa: E402
 
 from core import quat as Q                      # noqa: E402
 from core import retarget as R                   # noqa: E402
@@ -28,7 +27,6 @@ from core.bvh import read_bvh                    # noqa: E402
 from core.errors import MotionError              # noqa: E402
 from core.skeleton import JOINTS                 # noqa: E402
 
-DATA = ROOT.parent / "shared" / "datasets" / "bandai-namco-research-motion"
 COLUMNS = ("bone_deg", "bone_deg_worst_bone", "bone_deg_max", "toe_diff_m", "penetration_m",
            "bone_len_mm", "flips", "max_step_deg")
 
@@ -113,7 +111,7 @@ def calibrate(files):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default=os.environ.get("MOTION_DATA", str(DATA)))
+    ap.add_argument("--data", default=str(DEFAULT_DATA))
     ap.add_argument("--per-content", type=int, default=3)
     ap.add_argument("--all", action="store_true", help="every file (parse speed, full table)")
     ap.add_argument("--jobs", type=int, default=2)

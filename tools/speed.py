@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.paths import DEFAULT_DATA  # noqa: E402
 
 from core import quat as Q  # noqa: E402
 from core.motion import rest_motion  # noqa: E402
@@ -29,8 +29,7 @@ def timed(fn, repeat=20):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default=str(ROOT.parent / "shared" / "datasets" /
-                                          "bandai-namco-research-motion"))
+    ap.add_argument("--data", default=str(DEFAULT_DATA))
     args = ap.parse_args(argv)
     rows = []
     m = rest_motion(300, fps=30.0)

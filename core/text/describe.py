@@ -2,26 +2,27 @@
 
     python -m core describe IN.npz [--json] [--periods N]
 
-    from core.text.describe import describe, part_activity
+    from core.text.describe import describe, motion_facts, part_activity
     describe(motion)        # {"parts": {...7...}, "periods": [...], "facts": {...}}
     part_activity(motion)   # {"left_arm": "wave", "trajectory": "turn-left", ...}
+    motion_facts(motion, start, end)   # the numbers alone: distance, turn, swings, lean, ...
 
 The papers' rule-based conversion (DIGEST.md 1.4 DSO-Net, 2.3 KETA, 3.2 KinMo): per-frame pose
-descriptors (core.text.descriptors), clips of one sign with (S, V), P time bins, thresholds ->
-words. Base phrases come from the caption vocabulary (core.text.vocabulary) so descriptions read
-like the training captions; the kinematic details (how high, how fast, how far, how much turn)
-are appended. Thresholds are in metres of the rest skeleton and scale with the character.
+descriptors (core.analysis), clips of one sign with (S, V), P time bins, thresholds -> facts
+(window_facts: numbers only) -> labels and words (_Window, from the facts alone). Base phrases
+come from the caption vocabulary (core.text.vocabulary) so descriptions read like the training
+captions; the kinematic details (how high, how fast, how far, how much turn) are appended.
+Thresholds are in metres of the rest skeleton and scale with the character.
 """
 import json
 
 import numpy as np
 
+from ..analysis import body_scale, clips, pose_descriptors, rate, smooth, time_bins
 from ..errors import MotionError
-from ..skeleton import JOINT_INDEX, NUM_JOINTS, PARTS
+from ..quat import heading_of
+from ..skeleton import JOINT_INDEX, NUM_JOINTS, PARTS, SIDES
 from . import vocabulary as V
-from .descriptors import body_scale, clips, pose_descriptors, rate, smooth, time_bins, yaw_of
-
-SIDES = ("left", "right")
 
 # ---- thresholds (tuned on Bandai clips with tools/describe_accuracy.py) -------------------
 RAISED = -0.12          # m: a wrist above shoulder height minus this counts as raised
@@ -54,7 +55,7 @@ TWIST = 25.0            # degrees of shoulder-over-hip yaw: "twists to the left"
 NOD = 15.0              # degrees of head pitch swing; down and up again = a nod
 TILT = 20.0             # degrees of sideways head tilt: "tilts the head to the left"
 PERIOD_SECONDS = 2.0    # automatic period length before merging equal neighbours
-MAX_PERIODS = 16
+MAX_TIME_BINS = 16      # automatic periods at most (a decomposition's limit is another one)
 
 
 def describe(motion, periods=None):
@@ -67,10 +68,10 @@ def describe(motion, periods=None):
 
 def describe_positions(positions, fps, periods=None):
     """`describe` from world joint positions (T, 22, 3) and fps (e.g. Motion.positions())."""
-    a = _Analysis(positions, fps)
+    a = MotionAnalysis(positions, fps)
     T = a.T
     if periods is None:
-        P = int(np.clip(round(a.seconds / PERIOD_SECONDS), 1, MAX_PERIODS))
+        P = int(np.clip(round(a.seconds / PERIOD_SECONDS), 1, MAX_TIME_BINS))
         bins = _merge(time_bins(T, min(P, T)), a)
     else:
         if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) \
@@ -98,8 +99,17 @@ def part_activity(motion):
 
 def activity_positions(positions, fps):
     """`part_activity` from world joint positions (T, 22, 3) and fps."""
-    a = _Analysis(positions, fps)
+    a = MotionAnalysis(positions, fps)
     return a.window(0, a.T).labels()
+
+
+def motion_facts(motion, start=0, end=None):
+    """The facts (numbers, no words) of frames [start, end) of a motion; see window_facts."""
+    a = MotionAnalysis(motion.positions(), motion.fps)
+    end = a.T if end is None else end
+    if not 0 <= start < end <= a.T:
+        raise MotionError(f"frames [{start}, {end}) are not inside the motion's {a.T} frames")
+    return a.facts(int(start), int(end))
 
 
 def _merge(bins, a):
@@ -116,7 +126,7 @@ def _merge(bins, a):
     return out
 
 
-class _Analysis:
+class MotionAnalysis:
     """Descriptors of a whole motion, computed once; windows read slices of them."""
 
     def __init__(self, positions, fps):
@@ -140,7 +150,7 @@ class _Analysis:
         self.root = root
         vel = np.concatenate([rate(root, self.fps), np.zeros((self.T, 1))], axis=-1)
         self.travel_speed = np.linalg.norm(vel, axis=-1)
-        self.travel_yaw = yaw_of(vel)             # direction of travel, same angles as heading
+        self.travel_yaw = heading_of(vel)         # direction of travel, same angles as heading
         ankle = {s: pos[:, JOINT_INDEX[f"{s}_ankle"], 2] for s in SIDES}
         self.ankle_lift = {s: z - np.min(z) for s, z in ankle.items()}
         # Clip descriptors of the signals whose changes become words (DSO-Net steps 2-4).
@@ -156,8 +166,11 @@ class _Analysis:
         self.clips["head_pitch"] = clips(self.d["head_pitch"], self.fps, NOD)
         self.clips["pelvis_height"] = clips(self.d["pelvis_height"], self.fps, 0.1 * m)
 
+    def facts(self, s, e):
+        return window_facts(self, s, e)
+
     def window(self, s, e):
-        return _Window(self, s, e)
+        return _Window(window_facts(self, s, e), self.scale)
 
 
 def _longest_run(mask):
@@ -189,96 +202,112 @@ def _in(c, s, e):
     return c[(c[:, 0] >= s) & (c[:, 0] < e)] if len(c) else c
 
 
-class _Window:
-    """Facts, labels and texts of frames [s, e) of an analysed motion."""
+def window_facts(a, s, e):
+    """The facts of frames [s, e) of an analysed motion: numbers only (metres, seconds,
+    degrees, counts, flags), no words. The labels and texts below are read from these, and
+    anything else that judges a motion (the generator's guidance) can read them too."""
+    d = {k: v[s:e] for k, v in a.d.items()}
+    f = {"start": round(s / a.fps, 3), "end": round(e / a.fps, 3), "frames": int(e - s),
+         "scale": round(a.scale, 3)}
+    f.update(_trajectory_facts(a, d, s, e))
+    for side in SIDES:
+        f.update(_arm_facts(a, d, s, e, side))
+    f["hands_distance_min"] = float(np.min(d["hands_distance"]))
+    f.update(_torso_head_facts(a, d, s, e))
+    return f
 
-    def __init__(self, a, s, e):
-        self.a, self.s, self.e = a, s, e
-        d = {k: v[s:e] for k, v in a.d.items()}
-        m, fps = a.scale, a.fps
-        f = {"start": round(s / fps, 3), "end": round(e / fps, 3), "frames": int(e - s),
-             "scale": round(m, 3)}
-        # ---- trajectory
-        dist = float(a.travel[e - 1] - a.travel[s]) if e - s > 1 else 0.0
-        secs = max((e - s - 1) / fps, 1e-9)
-        disp = a.root[e - 1] - a.root[s]
-        moving = dist >= MOVE_DISTANCE * m and dist / secs >= MOVE_SPEED * m
-        body_turn = float(np.degrees(d["heading"][-1] - d["heading"][0]))
-        # The heading change is exact but ambiguous by whole turns when the body spins on the
-        # way; walking, take the one closest to the bend of the (smoothed, so blunted) path.
-        go_path = a.travel_speed[s:e] > MOVE_SPEED * m
-        path_turn = 0.0
-        if np.count_nonzero(go_path) > 1:
-            yaw = np.unwrap(a.travel_yaw[s:e][go_path])
-            path_turn = float(np.degrees(yaw[-1] - yaw[0]))
-        turn = body_turn
-        if moving:
-            turn -= 360.0 * round((body_turn - path_turn) / 360.0)
-        fwd, left = float(np.mean(d["speed_forward"])), float(np.mean(d["speed_left"]))
-        off = float(np.degrees(np.arctan2(left, fwd)))       # travel vs facing, + = to the left
-        go = d["speed"] > MOVE_SPEED * m
-        flight_frac = float(np.mean(d["flight"][go])) if np.any(go) else 0.0
-        # Feet that never lift are sliding, not running, whatever their contacts say.
-        steps = min(np.max(a.ankle_lift[side][s:e]) for side in SIDES) >= STEP_LIFT * m
-        running = moving and ((flight_frac >= RUN_FLIGHT and steps)
-                              or dist / secs >= RUN_SPEED * m)
-        f.update({"distance": dist, "displacement": float(np.linalg.norm(disp)),
-                  "turn_degrees": turn, "body_turn_degrees": body_turn,
-                  "path_turn_degrees": path_turn,
-                  "mean_speed": dist / secs if e - s > 1 else 0.0,
-                  "max_speed": float(np.max(d["speed"])), "travel_angle": off,
-                  "flight_fraction": flight_frac, "locomotion": bool(moving),
-                  "running": bool(running)})
-        # ---- arms
-        for side in SIDES:
-            hs = d[f"{side}_hand_shoulder"]
-            raised = hs > RAISED * m
-            up_seconds = _longest_run(raised) / fps
-            swings = _wave_swings(a, side, s, e)
-            rises = _in(a.clips[f"{side}_hand_shoulder"], s, e)
-            rises = rises[rises[:, 2] > 0] if len(rises) else rises
-            rise_speed = float(np.max(rises[:, 3])) if len(rises) else 0.0
-            elbow = _in(a.clips[f"{side}_elbow"], s, e)
-            elbow = elbow[np.abs(elbow[:, 2]) >= ELBOW_BEND] if len(elbow) else elbow
-            f[f"{side}_hand_above_shoulder"] = float(np.max(hs))
-            f[f"{side}_hand_above_head"] = float(np.max(d[f"{side}_hand_head"]))
-            f[f"{side}_raised_seconds"] = up_seconds
-            f[f"{side}_raise_speed"] = rise_speed
-            f[f"{side}_swings"] = int(swings)
-            f[f"{side}_waves"] = int((swings + 1) // 2)
-            # Signed elbow changes in time order (- = bending, DSO-Net's sign on the angle).
-            f[f"{side}_elbow_changes"] = [round(float(c), 1) for c in elbow[:, 2]] if len(
-                elbow) else []
-            f[f"{side}_elbow_min"] = float(np.min(d[f"{side}_elbow"]))
-            knee = _in(a.clips[f"{side}_knee"], s, e)
-            f[f"{side}_knee_change"] = float(np.min(knee[:, 2])) if len(knee) else 0.0
-            f[f"{side}_knee_min"] = float(np.min(d[f"{side}_knee"]))
-            f[f"{side}_foot_lift"] = float(np.max(a.ankle_lift[side][s:e]))
-        f["hands_distance_min"] = float(np.min(d["hands_distance"]))
-        # ---- torso and head
-        # Standing, the torso's words are its movement from the window's start (a bow);
-        # walking, the posture it keeps (the median: an old man's stoop).
-        lean = d["lean_forward"]
-        f["lean_forward_start"] = float(lean[0])
-        f["lean_forward_change"] = float(np.max(lean) - lean[0])
-        f["lean_back_change"] = float(lean[0] - np.min(lean))
-        f["lean_left_change"] = _extreme(d["lean_left"] - d["lean_left"][0])
-        f["twist_change"] = _extreme(d["twist"] - d["twist"][0])
-        for k in ("lean_forward", "lean_left", "twist"):
-            f[f"{k}_median"] = float(np.median(d[k]))
-        # Head pitch swings (+ = down): a nod goes down and comes back up; a first swing up
-        # is looking up (raising both hands, say), not nodding.
-        pitch = _in(a.clips["head_pitch"], s, e)
-        pitch = pitch[np.abs(pitch[:, 2]) >= NOD, 2] if len(pitch) else pitch
-        f["head_nods"] = int(np.sum((pitch[:-1] > 0) & (pitch[1:] < 0)))
-        f["head_looks_up"] = bool(len(pitch) and pitch[0] < 0)
-        tilt = d["head_tilt_left"] - np.median(a.d["head_tilt_left"])
-        f["head_tilt_change"] = float(tilt[np.argmax(np.abs(tilt))])
-        ph = _in(a.clips["pelvis_height"], s, e)
-        f["pelvis_drop"] = float(-np.min(ph[:, 2])) if len(ph) else 0.0
-        f["pelvis_rise"] = float(np.max(ph[:, 2])) if len(ph) else 0.0
-        self.f = f
-        self.m = m
+
+def _trajectory_facts(a, d, s, e):
+    m, fps = a.scale, a.fps
+    dist = float(a.travel[e - 1] - a.travel[s]) if e - s > 1 else 0.0
+    secs = max((e - s - 1) / fps, 1e-9)
+    disp = a.root[e - 1] - a.root[s]
+    moving = dist >= MOVE_DISTANCE * m and dist / secs >= MOVE_SPEED * m
+    body_turn = float(np.degrees(d["heading"][-1] - d["heading"][0]))
+    # The heading change is exact but ambiguous by whole turns when the body spins on the
+    # way; walking, take the one closest to the bend of the (smoothed, so blunted) path.
+    go_path = a.travel_speed[s:e] > MOVE_SPEED * m
+    path_turn = 0.0
+    if np.count_nonzero(go_path) > 1:
+        yaw = np.unwrap(a.travel_yaw[s:e][go_path])
+        path_turn = float(np.degrees(yaw[-1] - yaw[0]))
+    turn = body_turn
+    if moving:
+        turn -= 360.0 * round((body_turn - path_turn) / 360.0)
+    fwd, left = float(np.mean(d["speed_forward"])), float(np.mean(d["speed_left"]))
+    off = float(np.degrees(np.arctan2(left, fwd)))       # travel vs facing, + = to the left
+    go = d["speed"] > MOVE_SPEED * m
+    flight_frac = float(np.mean(d["flight"][go])) if np.any(go) else 0.0
+    # Feet that never lift are sliding, not running, whatever their contacts say.
+    steps = min(np.max(a.ankle_lift[side][s:e]) for side in SIDES) >= STEP_LIFT * m
+    running = moving and ((flight_frac >= RUN_FLIGHT and steps)
+                          or dist / secs >= RUN_SPEED * m)
+    return {"distance": dist, "displacement": float(np.linalg.norm(disp)),
+            "turn_degrees": turn, "body_turn_degrees": body_turn,
+            "path_turn_degrees": path_turn,
+            "mean_speed": dist / secs if e - s > 1 else 0.0,
+            "max_speed": float(np.max(d["speed"])), "travel_angle": off,
+            "flight_fraction": flight_frac, "locomotion": bool(moving),
+            "running": bool(running)}
+
+
+def _arm_facts(a, d, s, e, side):
+    """The arm's facts, and the leg's of the same side."""
+    m, fps = a.scale, a.fps
+    hs = d[f"{side}_hand_shoulder"]
+    raised = hs > RAISED * m
+    swings = _wave_swings(a, side, s, e)
+    rises = _in(a.clips[f"{side}_hand_shoulder"], s, e)
+    rises = rises[rises[:, 2] > 0] if len(rises) else rises
+    elbow = _in(a.clips[f"{side}_elbow"], s, e)
+    elbow = elbow[np.abs(elbow[:, 2]) >= ELBOW_BEND] if len(elbow) else elbow
+    knee = _in(a.clips[f"{side}_knee"], s, e)
+    return {
+        f"{side}_hand_above_shoulder": float(np.max(hs)),
+        f"{side}_hand_above_head": float(np.max(d[f"{side}_hand_head"])),
+        f"{side}_raised_seconds": _longest_run(raised) / fps,
+        f"{side}_raise_speed": float(np.max(rises[:, 3])) if len(rises) else 0.0,
+        f"{side}_swings": int(swings),
+        f"{side}_waves": int((swings + 1) // 2),
+        # Signed elbow changes in time order (- = bending, DSO-Net's sign on the angle).
+        f"{side}_elbow_changes": [round(float(c), 1) for c in elbow[:, 2]] if len(elbow) else [],
+        f"{side}_elbow_min": float(np.min(d[f"{side}_elbow"])),
+        f"{side}_knee_change": float(np.min(knee[:, 2])) if len(knee) else 0.0,
+        f"{side}_knee_min": float(np.min(d[f"{side}_knee"])),
+        f"{side}_foot_lift": float(np.max(a.ankle_lift[side][s:e])),
+    }
+
+
+def _torso_head_facts(a, d, s, e):
+    # Standing, the torso's words are its movement from the window's start (a bow);
+    # walking, the posture it keeps (the median: an old man's stoop).
+    lean = d["lean_forward"]
+    f = {"lean_forward_start": float(lean[0]),
+         "lean_forward_change": float(np.max(lean) - lean[0]),
+         "lean_back_change": float(lean[0] - np.min(lean)),
+         "lean_left_change": _extreme(d["lean_left"] - d["lean_left"][0]),
+         "twist_change": _extreme(d["twist"] - d["twist"][0])}
+    for k in ("lean_forward", "lean_left", "twist"):
+        f[f"{k}_median"] = float(np.median(d[k]))
+    # Head pitch swings (+ = down): a nod goes down and comes back up; a first swing up
+    # is looking up (raising both hands, say), not nodding.
+    pitch = _in(a.clips["head_pitch"], s, e)
+    pitch = pitch[np.abs(pitch[:, 2]) >= NOD, 2] if len(pitch) else pitch
+    f["head_nods"] = int(np.sum((pitch[:-1] > 0) & (pitch[1:] < 0)))
+    f["head_looks_up"] = bool(len(pitch) and pitch[0] < 0)
+    tilt = d["head_tilt_left"] - np.median(a.d["head_tilt_left"])
+    f["head_tilt_change"] = float(tilt[np.argmax(np.abs(tilt))])
+    ph = _in(a.clips["pelvis_height"], s, e)
+    f["pelvis_drop"] = float(-np.min(ph[:, 2])) if len(ph) else 0.0
+    f["pelvis_rise"] = float(np.max(ph[:, 2])) if len(ph) else 0.0
+    return f
+
+
+class _Window:
+    """Labels and texts of one window, read from its facts (window_facts) alone."""
+
+    def __init__(self, facts, scale):
+        self.f, self.m = facts, scale
 
     # ---- labels --------------------------------------------------------------------------
     def arm_label(self, side):
@@ -484,7 +513,6 @@ class _Window:
 
     def facts(self):
         return {k: (round(v, 3) if isinstance(v, float) else v) for k, v in self.f.items()}
-
 
 
 def _extreme(x):

@@ -19,13 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MotionError
-
-MODEL_DIR = Path(__file__).resolve().parents[2] / "models" / "text_encoder"
+from ..paths import TEXT_ENCODER_DIR as MODEL_DIR
+from ..runtime import THREADS, session
 MAX_TOKENS = 128   # all-MiniLM-L6-v2 was trained at 128 word pieces; longer input is truncated
 DIM = 384
 BATCH = 64         # texts per onnxruntime call
 PAD_TO = 8         # texts are padded to a multiple of this many tokens and batched by width
-THREADS = 1        # fixed: bit-identical results run to run, and the host is shared
+REBUILD = "python tools/export_text_encoder.py"
 
 _lock = threading.Lock()
 _encoder = None
@@ -35,28 +35,17 @@ class Encoder:
     """One onnxruntime session + tokenizer, with an in-memory cache text -> vector."""
 
     def __init__(self, model_path=None, tokenizer_path=None, threads=THREADS, cache=True):
-        import onnxruntime as ort
         from tokenizers import Tokenizer
 
         model_path = Path(model_path or MODEL_DIR / "model.onnx")
         tokenizer_path = Path(tokenizer_path or MODEL_DIR / "tokenizer.json")
-        for path in (model_path, tokenizer_path):
-            if not path.is_file():
-                raise MotionError(f"{path}: text encoder file missing "
-                                  "(run tools/export_text_encoder.py)")
+        if not tokenizer_path.is_file():
+            raise MotionError(f"{tokenizer_path}: text encoder file missing (rebuild it with: "
+                              f"{REBUILD})")
         self.tokenizer = Tokenizer.from_file(str(tokenizer_path))
         self.tokenizer.no_padding()
         self.tokenizer.enable_truncation(MAX_TOKENS)
-        opts = ort.SessionOptions()
-        opts.intra_op_num_threads = threads
-        opts.inter_op_num_threads = 1
-        opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
-        opts.log_severity_level = 3
-        try:
-            self.session = ort.InferenceSession(str(model_path), sess_options=opts,
-                                                providers=["CPUExecutionProvider"])
-        except Exception as e:  # onnxruntime raises its own types; the user needs the file
-            raise MotionError(f"{model_path}: cannot load text encoder: {e}") from None
+        self.session = session(model_path, threads, rebuild=REBUILD, what="text encoder")
         self.cache = {} if cache else None
 
     def encode(self, texts):

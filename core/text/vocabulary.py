@@ -36,6 +36,9 @@ Tables
 - ``BODY_NOUNS[word] = role`` ("hand" -> "arm", "foot" -> "leg", "head" -> "head").
 - ``MANNER``: degree/speed words kept in part texts ("slightly", "quickly").
 - ``SWING``: the arms' text while the legs walk.
+- Grammar (the words the decomposer reads around actions): ``LOCOMOTION_ACTIONS``,
+  ``GROUND_SPEEDS``, ``SIDE_WORDS``, ``SUBJECT_WORDS``, ``STATE_WORDS``, ``MARKERS``, ... (the
+  section at the end of the tables).
 
 Functions: ``action_parts(action, side, direction, limb, steps) -> (moves, also)``,
 ``content_parts(content, side=None) -> {part: text}``, ``role_parts(role, side)``,
@@ -217,13 +220,15 @@ ACTION_SYNONYMS = {
 # Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
 # were checked on the retarget clips (wrist travel and height): bye and guide use the right
 # hand, respond the left, byebye, call, punch and slash both; kick is a right-leg kick.
+# The one list of contents: its order is the evaluators' content head (core.activity reads it;
+# tests/test_activity.py fails if the two drift); add new contents at the end.
 CONTENTS = {
     "walk": ("walk", {}),
     "run": ("run", {}),
     "dash": ("dash", {}),
     "walk-back": ("walk", {"direction": "backward"}),
-    "walk-right": ("walk", {"direction": "to the right"}),
     "walk-left": ("walk", {"direction": "to the left"}),
+    "walk-right": ("walk", {"direction": "to the right"}),
     "walk-turn-left": ("walk", {"direction": "forward turning left"}),
     "walk-turn-right": ("walk", {"direction": "forward turning right"}),
     "bow": ("bow", {}),
@@ -246,16 +251,23 @@ CONTENTS = {
 }
 
 
-def _mirror_content(name):
-    swap = {"left": "right", "right": "left"}
-    return "-".join(swap.get(w, w) for w in name.split("-"))
+def mirror_side(side):
+    """"left" <-> "right"; "both" and None stay."""
+    return {"left": "right", "right": "left"}.get(side, side)
 
 
-# The content of the mirrored clip: sided names swap (wave-left-hand <-> wave-right-hand), the
-# rest map to themselves. One-sided contents without a side in their name (punch, kick, slash,
-# guide, bye, call, respond: right side) keep their name; their mirror is
+def mirror_content(label):
+    """The content label of the mirrored motion: its left/right words swap (walk-left <->
+    walk-right, wave-left-hand <-> wave-right-hand); a label without them maps to itself. Any
+    dataset's labels, "-" or "_" separated."""
+    sep = "_" if "_" in label and "-" not in label else "-"
+    return sep.join(mirror_side(w) for w in label.replace("_", "-").split("-"))
+
+
+# The content of the mirrored clip. One-sided contents without a side in their name (punch,
+# kick, slash, guide, bye, call, respond: right side) keep their name; their mirror is
 # content_parts(content, side=mirror_side(...)).
-CONTENT_MIRROR = {c: _mirror_content(c) for c in CONTENTS}
+CONTENT_MIRROR = {c: mirror_content(c) for c in CONTENTS}
 
 STYLES = {
     "normal": {"adjectives": ("normal", "ordinary", "regular", "neutral", "casual"),
@@ -431,10 +443,109 @@ BODY_NOUNS = {
 # Arm texts while the legs walk/run (captions: arms of locomotion clips).
 SWING = ACTIONS["walk"]["also"]["arms"]
 
+# ---- grammar: the words the decomposer (core.text.parser) reads around the actions --------
 
-def mirror_side(side):
-    """"left" <-> "right"; "both" and None stay."""
-    return {"left": "right", "right": "left"}.get(side, side)
+# Actions that move the body over the ground; a distance or a step count sets their duration
+# at these ground speeds (m/s; weight 1 is about two seconds).
+LOCOMOTION_ACTIONS = ("walk", "run", "dash", "step", "jump", "hop")
+GROUND_SPEEDS = {"walk": 1.3, "step": 1.0, "run": 3.0, "dash": 5.0, "jump": 2.0, "hop": 1.5}
+# Actions whose direction may be a path phrase ("walks to the door", "points at the car").
+PATH_ACTIONS = LOCOMOTION_ACTIONS + ("carry", "push", "pull", "drag", "point", "reach", "look")
+# Verbs that walk when they have a direction ("stomps toward the door"; "stomps his foot" kicks).
+WALK_WHEN_DIRECTED = {"stomp", "stamp"}
+# Nouns that read as travelling before a path ("heads towards the exit").
+TRAVEL_NOUNS = {"heads", "headed", "heading"}
+# Generic motion verbs whose object decides the action ("moves his arm", "moves the head").
+GENERIC_MOTION_VERBS = ("move", "go", "come")
+GENERIC_MOTION_OF = {"head": "look", "torso": "lean"}        # ... arms and legs: move_limb
+# (action, direction) an action becomes when its object is the head ("bows his head": nod).
+HEAD_ACTIONS = {"turn": ("look", None), "raise": ("look", "up"), "lift": ("look", "up"),
+                "lower": ("nod", None), "bow": ("nod", None), "move": ("look", None),
+                "shake_head": ("shake_head", None)}
+
+SIDE_WORDS = {"left": "left", "right": "right", "both": "both", "two": "both", "each": "both"}
+# Words before a body noun that name whose it is ("his left hand", "one of the arms").
+OWNER_WORDS = {"his", "her", "their", "the", "its", "my", "your", "own", "of", "and", "one"}
+# Plural limb nouns: both sides when no side word is said ("raises the hands").
+PLURAL_LIMB_NOUNS = ("hands", "arms", "legs", "feet", "fists", "knees", "palms", "elbows",
+                     "wrists", "shoulders")
+# Who moves and filler: words that carry no action or content of their own.
+SUBJECT_WORDS = {"a", "an", "the", "this", "that", "one", "person", "man", "woman", "guy",
+                 "girl", "boy", "child", "kid", "figure", "character", "human", "someone",
+                 "somebody", "people", "lady", "gentleman", "individual", "he", "she", "they",
+                 "it", "his", "her", "their", "its", "is", "are", "was", "who", "and", "then",
+                 "slowly", "also", "first", "actor", "dancer", "player", "someone's", "body",
+                 "stands", "standing", "up", "there", "while", "as", "of", "in", "with", "to"}
+DETERMINERS = {"a", "an", "the", "this", "that", "his", "her", "their", "its", "my", "your",
+               "our", "some", "one"}
+# Words that end a noun phrase after a path preposition ("across the room with ...").
+NOUN_PHRASE_STOPS = {"with", "without", "for", "again", "once", "twice", "thrice", "times",
+                     "while", "whilst", "as", "and", "but", "or", "then", "before", "after",
+                     "at", "in", "on", "from", "into", "toward", "towards", "by", "like", "to",
+                     "until", "so", "not", "forward", "forwards", "backward", "backwards",
+                     "sideways", "carefully", "holding", "carrying", "it", "them", "him",
+                     "himself", "herself", "themselves"}
+# Words that refer back to the previous period ("lowers it", "waves again").
+BACK_REFERENCES = {"it", "them", "again"}
+# Objects between a verb and its particle ("puts it down", "picks something up").
+OBJECT_PRONOUNS = ("it", "them", "something")
+# Pronouns after "as" that make it a simultaneity marker ("waves as he walks").
+AS_SUBJECTS = {"he", "she", "they", "it", "the", "his", "her", "their", "someone"}
+# Adverbs kept with the verb that follows them in a period's text ("slowly turns").
+LEADING_ADVERBS = {"slightly", "quickly", "slowly", "not", "never", "then", "gently",
+                   "suddenly", "carefully"}
+
+# Held states and stillness: "with both arms raised", "keeping his head still".
+HOLD_WORDS = ("keep", "keeps", "keeping", "with", "hold", "holds", "holding")
+STILL_WORDS = {"still", "motionless", "steady", "relaxed", "down", "idle", "static", "fixed"}
+AT_THE_SIDE = (("at", "by"), ("his", "her", "their", "the", "sides", "side"))  # "at his side"
+STATE_WORDS = {"raised": "hold_raised", "up": "hold_raised", "lifted": "hold_raised",
+               "overhead": "hold_raised", "aloft": "hold_raised", "outstretched": "hold_out",
+               "stretched": "hold_out", "extended": "hold_out",
+               "crossed": "cross_arms", "folded": "cross_arms"}
+STATE_EXTENSIONS = ("out", "forward", "outward", "wide")  # "stretched out"
+HEAD_STATES = ("down", "up")                              # "with his head down": a look
+NEGATORS = {"not", "never", "no"}
+# Verbs after "without"/"not" that force the part named idle ("without moving his arms").
+WITHOUT_VERBS = {"moving", "using", "swinging", "lifting", "bending", "raising", "turning",
+                 "stepping", "walking"}
+IRREGULAR_VERBS = {"ran": "run", "went": "go", "stood": "stand", "sat": "sit", "rose": "rise",
+                   "threw": "throw", "caught": "catch", "knelt": "kneel", "leapt": "leap",
+                   "got": "get", "took": "take", "spun": "spin", "struck": "strike",
+                   "bent": "bend", "came": "come", "swung": "swing", "strode": "stride",
+                   "hid": "hide", "shook": "shake", "lay": "lie", "stepped": "step",
+                   "dropped": "drop"}
+
+# Amounts: distances (word -> metres), steps, repetitions.
+DISTANCE_UNITS = {"metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0, "m": 1.0,
+                  "kilometre": 1000.0, "kilometer": 1000.0, "km": 1000.0, "feet": 0.3048,
+                  "foot": 0.3048, "ft": 0.3048, "yard": 0.9144, "yards": 0.9144}
+STEP_NOUNS = ("step", "steps", "pace", "paces")
+FEW_WORDS = ("few", "several")          # "walks a few steps": an amount, not a second action
+COUNT_WORDS = {1: "once", 2: "twice", 3: "three times", 4: "four times", 5: "five times"}
+APPROXIMATE_WORDS = {"about", "around", "roughly", "approximately", "nearly", "almost", "some",
+                     "over"}
+# Pairs joined by "and" that are one phrase, not two actions ("up and down").
+AND_PHRASES = {("up", "down"), ("back", "forth"), ("left", "right"), ("right", "left"),
+               ("to", "fro"), ("over", "over"), ("forward", "backward"),
+               ("forwards", "backwards")}
+
+# Boundary markers, longest first: (words, kind). "seq" starts a new period, "sim" joins the
+# current one, "and"/"comma" decide by the parts involved, "after"/"before" reorder.
+MARKERS = sorted([
+    (("and", "then"), "seq"), (("then",), "seq"), (("after", "that"), "seq"),
+    (("and", "after", "that"), "seq"), (("afterwards",), "seq"), (("afterward",), "seq"),
+    (("next",), "seq"), (("finally",), "seq"), (("and", "finally"), "seq"),
+    (("lastly",), "seq"), (("later",), "seq"), (("subsequently",), "seq"),
+    (("followed", "by"), "seq"), (("eventually",), "seq"), (("at", "last"), "seq"),
+    (("in", "the", "end"), "seq"), (("and", "now"), "seq"),
+    (("while",), "sim"), (("whilst",), "sim"), (("and", "while"), "sim"),
+    (("at", "the", "same", "time"), "sim"), (("and", "at", "the", "same", "time"), "sim"),
+    (("simultaneously",), "sim"), (("meanwhile",), "sim"), (("and", "meanwhile"), "sim"),
+    (("as",), "sim"), (("and",), "and"), (("but",), "and"), ((",", "and"), "comma"),
+    ((",",), "comma"), (("before",), "before"), (("after",), "after"),
+    ((".",), "stop"), (("!",), "stop"), (("?",), "stop"), ((";",), "stop"),
+], key=lambda m: -len(m[0]))
 
 
 def side_noun(side, noun):

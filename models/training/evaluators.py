@@ -21,8 +21,8 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository, for `core`
+from core.paths import EVALUATORS_DIR  # noqa: E402
 
 from core import activity  # noqa: E402
 from core.dataset import DEFAULT_CACHE, load  # noqa: E402
@@ -319,7 +319,7 @@ def export(model, path, outputs):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", default=str(DEFAULT_CACHE))
-    ap.add_argument("--out", default=str(ROOT / "models" / "evaluators"))
+    ap.add_argument("--out", default=str(EVALUATORS_DIR))
     ap.add_argument("--what", default="all", choices=("classifier", "retrieval", "all"))
     ap.add_argument("--epochs", type=int, default=30)
     args = ap.parse_args(argv)

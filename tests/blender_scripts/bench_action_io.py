@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-from demo import load_extension  # noqa: E402
+from extension_loader import load_extension  # noqa: E402
 
 load_extension()
 from text2motion.addon import action_io, armature  # noqa: E402

@@ -1,19 +1,21 @@
-"""Per-frame pose descriptors of a motion and their aggregation into clips (motion -> numbers).
+"""Motion analysis: per-frame pose descriptors and their aggregation into clips (motion ->
+numbers). Read by the evaluators' features (core.features), the kinematic description
+(core.text.describe turns these numbers into words) and the generator's guidance.
 
 The papers' rule-based motion-to-text path (DIGEST.md 1.4, 2.3, 3.2): per-frame descriptors
 from world joint positions (joint angles by DSO-Net's Eq. 1 taken as the angle, heights,
 distances, lean, heading, speeds, contacts), then runs of one sign ("clips") with an intensity
-change S and a velocity V. `describe.py` turns these numbers into words.
+change S and a velocity V.
 
 Conventions (core.skeleton): Z up, metres, rest pose facing -Y, the character's left = +X.
-Heading (yaw) is 0 facing -Y and grows counter-clockwise seen from above, i.e. when the
-character turns to its left (the same as core.quat.yaw).
+Headings are core.quat's (heading_of): 0 facing -Y, + when the character turns to its left.
 """
 import numpy as np
 
-from ..errors import MotionError
-from ..motion import foot_contacts
-from ..skeleton import JOINT_INDEX, PARENTS, REST_OFFSETS
+from .errors import MotionError
+from .motion import foot_contacts
+from .quat import heading_of
+from .skeleton import JOINT_INDEX, PARENTS, REST_OFFSETS
 
 J = JOINT_INDEX
 UP = np.array([0.0, 0.0, 1.0])
@@ -65,14 +67,9 @@ def body_axes(positions):
     return left, forward
 
 
-def yaw_of(direction):
-    """Heading angle (radians) of horizontal forward vectors; 0 = -Y, + = turned left."""
-    return np.arctan2(direction[..., 0], -direction[..., 1])
-
-
 def heading(positions):
     """Unwrapped heading (T,) in radians, from the hip and shoulder axes."""
-    return np.unwrap(yaw_of(body_axes(positions)[1]))
+    return np.unwrap(heading_of(body_axes(positions)[1]))
 
 
 def limb_angle(positions, a, b, c):
@@ -131,8 +128,8 @@ def pose_descriptors(positions, fps):
     d["lean_left"] = _signed_angle(spine, left)
     hips = sp[:, J["left_hip"]] - sp[:, J["right_hip"]]
     shoulders = sp[:, J["left_shoulder"]] - sp[:, J["right_shoulder"]]
-    d["twist"] = np.degrees(_wrap(yaw_of(np.cross(shoulders * [1, 1, 0], UP))
-                                  - yaw_of(np.cross(hips * [1, 1, 0], UP))))
+    d["twist"] = np.degrees(_wrap(heading_of(np.cross(shoulders * [1, 1, 0], UP))
+                                  - heading_of(np.cross(hips * [1, 1, 0], UP))))
     neck_head = sp[:, J["head"]] - sp[:, J["neck"]]
     spine_up = spine / np.maximum(np.linalg.norm(spine, axis=-1, keepdims=True), 1e-9)
     d["head_pitch"] = _signed_angle(neck_head, forward, spine_up)
@@ -145,7 +142,7 @@ def pose_descriptors(positions, fps):
     d["speed"] = np.linalg.norm(vel, axis=-1)
     d["speed_forward"] = np.sum(vel * forward, axis=-1)
     d["speed_left"] = np.sum(vel * left, axis=-1)
-    d["heading"] = np.unwrap(yaw_of(forward))
+    d["heading"] = np.unwrap(heading_of(forward))
     d["turn_rate"] = np.degrees(rate(smooth(d["heading"], fps, 0.5), fps))
     d["pelvis_height"] = root[:, 2]
     contacts = foot_contacts(p, fps)            # (T, 4): left ankle/toe, right ankle/toe
