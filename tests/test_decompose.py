@@ -2,16 +2,15 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from core.errors import MotionError
+from core.paths import REPO_ROOT
 from core.skeleton import PARTS
 from core.text import vocabulary as V
 from core.text.decompose import MAX_CHARS, MAX_PERIODS, decompose, validate_decomposition
 
-ROOT = Path(__file__).resolve().parents[1]
 SHORT = {"h": "head", "t": "torso", "la": "left_arm", "ra": "right_arm", "ll": "left_leg",
          "rl": "right_leg", "tr": "trajectory"}
 IDLE = "-"
@@ -624,7 +623,7 @@ def test_validate_rejects_with_one_line_naming_the_key(mutate, message):
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "core", "decompose", *args], cwd=ROOT,
+    return subprocess.run([sys.executable, "-m", "core", "decompose", *args], cwd=REPO_ROOT,
                           capture_output=True, text=True, timeout=60)
 
 
@@ -638,3 +637,24 @@ def test_cli_json_and_table():
     assert "style:  tired" in r.stdout and "right_arm" in r.stdout and "2. walks" in r.stdout
     r = _cli()
     assert r.returncode == 2 and r.stderr.startswith("error:")
+
+
+@pytest.mark.parametrize("text", ["", "   ", "\t\n", "\x07", " \x1b\u200b "])
+def test_cli_empty_prompt_is_bad_input(text):
+    """Nothing to decompose is the user's error (CONTRACT.md section 6), not an idle motion."""
+    r = _cli(text, "--json")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.startswith("error:") and "empty" in r.stderr
+    assert len(r.stderr.splitlines()) == 1
+
+
+def test_control_characters_are_stripped_before_parsing():
+    d = decompose("a man wa\x07ves the right\x1b hand\x00")
+    assert d["text"] == "a man waves the right hand"
+    assert d["parts"]["right_arm"] == "waves the right hand"
+    assert d == decompose("a man waves the right hand")
+    r = _cli("walks\x07 forward", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["text"] == "walks forward" and "\x07" not in r.stdout
+    assert out["parts"]["left_leg"] == "walks forward"

@@ -8,6 +8,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 import pytest
 
 from core.errors import MotionError
+from core.paths import REPO_ROOT
 from core.skeleton import PARTS
 from core.text import vocabulary as V
 from core.text.decompose import decompose, validate_decomposition
@@ -155,10 +156,9 @@ def test_parse_reply_rejects_missing_content():
 def test_cli_llm_fallback_warns_on_stderr(server):
     import subprocess
     import sys
-    from pathlib import Path
     r = subprocess.run([sys.executable, "-m", "core", "decompose", TEXT, "--json", "--llm",
                         server + "/error", "--llm-timeout", "2"],
-                       cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True,
+                       cwd=REPO_ROOT, capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 0
     assert json.loads(r.stdout)["source"] == "rules"
@@ -172,8 +172,7 @@ def test_cli_llm_fallback_warns_on_stderr(server):
 def test_cli_bad_llm_options_are_errors(args, word):
     import subprocess
     import sys
-    from conftest import ROOT
-    r = subprocess.run([sys.executable, "-m", "core", "decompose", "walks", *args], cwd=ROOT,
+    r = subprocess.run([sys.executable, "-m", "core", "decompose", "walks", *args], cwd=REPO_ROOT,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.startswith("error:") and word in r.stderr and len(r.stderr.splitlines()) == 1

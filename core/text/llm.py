@@ -8,7 +8,8 @@ sequence markers and repetitions); the examples are the rule decomposer's own ou
 is shown the vocabulary the model was trained on. The reply is normalised (part-name spellings,
 missing parts -> idle, as LGTM's code does) and checked with validate_decomposition. Any
 failure (connection, HTTP status, timeout, bad JSON, schema) warns (RuntimeWarning) and returns
-the rules' decomposition, source "rules".
+the rules' decomposition, source "rules". Validation, the whole-motion summary and style
+names are core.text.schema's, as for the rules.
 """
 import http.client
 import json
@@ -21,7 +22,8 @@ import warnings
 from ..errors import MotionError
 from ..skeleton import PARTS
 from . import vocabulary as V
-from .decompose import _canonical_style, decompose, validate_decomposition
+from .parser import decompose
+from .schema import prompt_text, style_name, summary, validate_decomposition
 
 DEFAULT_TIMEOUT = 30.0
 MAX_REPLY_BYTES = 1 << 20
@@ -145,17 +147,14 @@ def parse_reply(reply, text, style=None):
     if d.get("parts") is not None:
         parts = _normalise_parts(d.get("parts"), "parts")
     else:
-        parts = {q: ", then ".join(dict.fromkeys(
-            p["parts"][q] for p in out_periods if p["parts"][q] != V.IDLE[q])) or V.IDLE[q]
-            for q in PARTS}
+        parts = summary(out_periods)         # the same whole-motion rule as the decomposer
     llm_style = d.get("style")
     if isinstance(llm_style, str) and llm_style.strip().lower() in ("", "null", "none"):
         llm_style = None
     if llm_style is not None and not isinstance(llm_style, str):
         raise MotionError("LLM reply: 'style' is not a string or null")
-    out = {"text": " ".join(text.split()),
-           "style": _canonical_style(style) if style is not None else _canonical_style(
-               llm_style),
+    out = {"text": prompt_text(text),
+           "style": style_name(style) if style is not None else style_name(llm_style),
            "parts": parts, "periods": out_periods, "source": "llm"}
     return validate_decomposition(out, "LLM reply")
 
@@ -188,8 +187,7 @@ def request_decomposition(text, url, style=None, model=None, timeout=DEFAULT_TIM
 
 def decompose_llm(text, url, style=None, model=None, timeout=DEFAULT_TIMEOUT):
     """The LLM's decomposition, or on any failure the rules' one with a RuntimeWarning."""
-    if not isinstance(text, str):
-        raise MotionError(f"decompose: text must be a string, not {type(text).__name__}")
+    prompt_text(text)                   # MotionError unless a string
     try:
         return request_decomposition(text, url, style=style, model=model, timeout=timeout)
     except MotionError as e:

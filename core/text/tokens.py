@@ -1,0 +1,157 @@
+"""Words from a prompt: normalising, tokens, the lexicon built from the vocabulary, style words.
+
+The first step of the decomposer (core.text.parser) and of style canonicalisation
+(core.text.schema): both read text through these functions, so a word is read one way.
+"""
+import re
+import unicodedata
+
+from . import vocabulary as V
+
+MAX_CHARS = 1000        # a prompt is cut at its last clause boundary before this many characters
+
+
+def strip_control(text):
+    """The text without control and format characters (a bell, a zero-width space); whitespace
+    characters count as spaces and runs of spaces become one."""
+    return " ".join("".join(c for c in text if c.isspace() or unicodedata.category(c)
+                            not in ("Cc", "Cf")).split())
+
+
+def phrase_table(phrases):
+    """{tuple(words): value} for longest-first matching."""
+    return {tuple(p.split()): v for p, v in phrases.items()}
+
+
+def _lemma_forms(word):
+    """Candidate base forms of an inflected word (waves, waving, waved, running, ran)."""
+    out = [V.IRREGULAR_VERBS[word]] if word in V.IRREGULAR_VERBS else []
+    for suffix, repl in (("ies", "y"), ("es", ""), ("s", ""), ("ing", ""), ("ing", "e"),
+                         ("ed", ""), ("ed", "e"), ("d", "")):
+        if word.endswith(suffix) and len(word) > len(suffix) + 1:
+            stem = word[: -len(suffix)]
+            out.append(stem + repl)
+            if suffix in ("ing", "ed") and len(stem) > 2 and stem[-1] == stem[-2]:
+                out.append(stem[:-1])  # running -> run, stopped -> stop
+    return out + [word]
+
+
+class Lexicon:
+    """The vocabulary's tables turned into matchers (built once, on first use)."""
+
+    def __init__(self):
+        self.verb_words = {w for p in V.ACTION_SYNONYMS for w in p.split()}
+        # phrases stored as lemmas, the form tokens are matched in
+        self.actions = {tuple(self.lemma(w) for w in p.split()): action
+                        for p, action in V.ACTION_SYNONYMS.items()}
+        self.styles = {}
+        for name in V.STYLES:
+            for phrase in V.style_words(name):
+                self.styles.setdefault(tuple(phrase.split()), name)
+        for label, name in V.STYLE_OF_LABEL.items():
+            self.styles.setdefault(tuple(label.split("-")), name)
+        self.directions = phrase_table(V.DIRECTIONS)
+        self.turns = phrase_table(V.TURNS)
+        self.repeats = phrase_table(V.REPEATS)
+        self.numbers = phrase_table({k: v for k, v in V.NUMBERS.items()})
+        self.manner = {tuple(m.split()): m for m in V.MANNER}
+        self.nouns = phrase_table(V.BODY_NOUNS)
+        self.subjects = phrase_table(V.STYLE_SUBJECTS)
+
+    def lemma(self, word):
+        for form in _lemma_forms(word):
+            if form in self.verb_words:
+                return form
+        return word
+
+
+_LEX = None
+
+
+def lexicon():
+    global _LEX
+    if _LEX is None:
+        _LEX = Lexicon()
+    return _LEX
+
+
+def match(table, words, i):
+    """Longest phrase of table starting at words[i]: (length, value) or (0, None)."""
+    for n in range(min(6, len(words) - i), 0, -1):
+        key = tuple(words[i:i + n])
+        if key in table:
+            return n, table[key]
+    return 0, None
+
+
+
+_TOKEN = re.compile(r"\d+(?:\.\d+)?|[^\W\d_]+(?:-[^\W\d_]+)*|[.,;!?°]")
+
+
+def normalise(text):
+    """Casefolded, accents off, contractions split, only letters, digits, spaces, punctuation."""
+    # accents off (wálks -> walks), then only letters, digits, spaces and punctuation kept
+    text = unicodedata.normalize("NFKD", unicodedata.normalize("NFKC", text).casefold())
+    text = "".join(c for c in text if not unicodedata.combining(c))
+    text = re.sub(r"[\u2018\u2019\u02bc`´]", "'", text)
+    text = re.sub(r"[\u2010-\u2015]", "-", text)
+    text = re.sub(r"n't\b", " not", text)
+    text = re.sub(r"'(s|re|ll|d|ve|m)\b", "", text)
+    text = "".join(c if c.isalnum() or c in " .,;!?'-°" else " " for c in text)
+    return " ".join(text.split())
+
+
+def truncate(text):
+    """Text over MAX_CHARS cut at the last clause boundary (else word) before the limit."""
+    if len(text) <= MAX_CHARS:
+        return text
+    head = text[:MAX_CHARS]
+    cut = max(head.rfind(c) for c in ".;!?,")
+    if cut < MAX_CHARS // 2:
+        cut = head.rfind(" ")
+    return head[: cut if cut > 0 else MAX_CHARS].rstrip(" ,;")
+
+
+class Token:
+    __slots__ = ("word", "lemma", "start", "end", "style")
+
+    def __init__(self, word, lemma, start, end):
+        self.word, self.lemma, self.start, self.end, self.style = word, lemma, start, end, False
+
+
+def tokenise(text):
+    lex = lexicon()
+    toks = []
+    for m in _TOKEN.finditer(text):
+        word = m.group()
+        if "-" in word and (word,) not in lex.styles and tuple(word.split("-")) not in \
+                lex.styles:
+            # hyphenated words split unless a style label ("not-confident") or known phrase
+            pos = m.start()
+            for part in word.split("-"):
+                toks.append(Token(part, lex.lemma(part), pos, pos + len(part)))
+                pos += len(part) + 1
+            continue
+        toks.append(Token(word, lex.lemma(word), m.start(), m.end()))
+    return toks
+
+
+def find_style(toks):
+    """Mark style words; return the first style named (by position) or None."""
+    lex = lexicon()
+    words = [t.word for t in toks]
+    found = None
+    i = 0
+    while i < len(toks):
+        n, name = match(lex.styles, words, i)
+        if n == 0 and "-" in words[i]:
+            n, name = (1, lex.styles.get(tuple(words[i].split("-"))))
+            n = n if name else 0
+        if n:
+            for t in toks[i:i + n]:
+                t.style = True
+            found = found or name
+            i += n
+        else:
+            i += 1
+    return found
