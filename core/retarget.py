@@ -28,14 +28,15 @@ from .motion import Motion, save_npz
 from .skeleton import JOINT_INDEX, JOINTS, NUM_JOINTS, PARENTS, REST_OFFSETS, TOES, children
 from .skeleton import rest_positions as skeleton_rest_positions
 
-_SIDES = (("left_", "L", "Left"), ("right_", "R", "Right"))
+# Per side: the SMPL joint prefix, the short tag and the word other rigs spell it with.
+_SIDE_SPELLINGS = (("left_", "L", "Left"), ("right_", "R", "Right"))
 _LIMBS = ("hip", "knee", "ankle", "foot", "collar", "shoulder", "elbow", "wrist")
 
 
 def _sided(center, pattern):
     """Preset from centre joints and a per-side pattern f(limb, side-tag, Side-word)."""
     out = dict(center)
-    for prefix, tag, word in _SIDES:
+    for prefix, tag, word in _SIDE_SPELLINGS:
         for limb, name in pattern(tag, word).items():
             out[prefix + limb] = name
     return out
