@@ -6,7 +6,11 @@ baseline and every generator (`make bench`).
 
 A generator is a function `generate(task: dict, seed: int) -> Motion`; a task has "text", and
 may have "parts" {part: text}, "seconds", "trajectory" (contract JSON), "edit" {"base": Motion,
-"parts": [...], "frames": [start, stop]}. The retrieval baseline is one such function.
+"parts": [...], "frames": [start, stop]}, "keyframes" {"motion", "frames"}, "loop", "preset",
+and "variations" K (then it returns K motions). The retrieval baseline is one such function
+(core.generate.retrieval); the shipped generator's adapters are in core.generate.adapters.
+The time-line tasks (sequences per period, 60 s, keyframes, loops, variations, paths run) are
+in core.bench_timeline.
 Rows: real test clips (with their captions), the retrieval baseline, and each --generator.
 FID, diversity, R-precision and the physics columns are computed for every row on the same
 texts (one caption per held-out test file), FID against the val split; physics at the
@@ -24,6 +28,7 @@ from .activity import GROUPS
 from .atomic import write_json, write_text
 from .dataset import TRAIN_FPS
 from .motion import Motion
+from .generate.retrieval import Retrieval, loop_to_length
 from .paths import BENCH_JSON, BENCHMARKS_MD, DEFAULT_CACHE
 
 SEED = 0
@@ -134,77 +139,6 @@ def trajectories():
     }
 
 
-# ---- the retrieval baseline ------------------------------------------------------------------
-class Retrieval:
-    """Nearest training clip by caption embedding, cut or looped to the asked length.
-
-    Real motion, but no composition (one clip for the whole prompt) and no control (paths and
-    edit regions are ignored except that an edit keeps the base outside the edited parts)."""
-
-    name = "retrieval baseline"
-
-    def __init__(self, clips):
-        from .text.captions import all_captions
-        from .text.encoder import encode
-        self.clips = clips
-        texts, owner = [], []
-        for i, c in enumerate(clips):
-            for t in all_captions(c.labels):
-                texts.append(t)
-                owner.append(i)
-        self.owner = np.array(owner)
-        self.bank = encode(texts)
-        self.encode = encode
-
-    def __call__(self, task, seed=0):
-        t0 = time.perf_counter()
-        text = task["text"] or " ".join(v for v in task.get("parts", {}).values())
-        q = self.encode([text])[0]
-        t1 = time.perf_counter()
-        scores = self.bank @ q
-        # many clips share a caption (same content and style): the seed picks among the ties
-        tied = np.unique(self.owner[scores >= scores.max() - 1e-6])
-        clip = self.clips[int(np.random.default_rng(seed).choice(tied))]
-        n = int(round(task["seconds"] * clip.motion.fps))
-        motion = loop_to_length(clip.motion, n)
-        t2 = time.perf_counter()
-        if "edit" in task:
-            motion = paste_parts(task["edit"]["base"], motion, task["edit"]["parts"],
-                                 task["edit"]["frames"])
-        motion.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1,
-                                 "post": time.perf_counter() - t2}
-        return motion
-
-
-def loop_to_length(motion, n):
-    """Cut a clip to n frames, or loop it (translation continued from the last frame)."""
-    T = motion.num_frames
-    if n <= T:
-        return motion.slice(0, n)
-    reps = int(np.ceil(n / T))
-    root, rots = [motion.root_translation], [motion.rotations]
-    shift = motion.root_translation[-1] - motion.root_translation[0]
-    shift[2] = 0.0
-    for k in range(1, reps):
-        root.append(motion.root_translation + k * shift)
-        rots.append(motion.rotations)
-    return Motion(motion.fps, np.concatenate(root)[:n], np.concatenate(rots)[:n],
-                  motion.offsets.copy(), dict(motion.meta))
-
-
-def paste_parts(base, donor, parts, frames):
-    """The base with the donor's local rotations of `parts` over frames [start, stop)."""
-    from .skeleton import PART_INDICES
-    out = base.copy()
-    start, stop = frames
-    n = min(stop - start, donor.num_frames)
-    for p in parts:
-        for j in PART_INDICES[p]:
-            if j != 0:
-                out.rotations[start:start + n, j] = donor.rotations[:n, j]
-    return out
-
-
 # ---- scoring ---------------------------------------------------------------------------------
 def _mean(values):
     values = [v for v in values if v is not None and np.isfinite(v)]
@@ -254,7 +188,7 @@ def score_physical(motions):
     return {k: _mean([r[k] for r in rows]) for k in rows[0]}
 
 
-def run_row(name, generate, tasks, captions, ev, reference):
+def run_row(name, generate, tasks, captions, ev, reference, timeline=()):
     t0 = time.perf_counter()
     outs, times = [], []
     for task in tasks:
@@ -267,7 +201,8 @@ def run_row(name, generate, tasks, captions, ev, reference):
     cap_out = [generate(t, SEED) for t in captions]
     row.update(score_distribution(ev, cap_out, [t["text"] for t in captions], reference))
     row.update(score_physical(cap_out))          # the same texts as the real row's clips
-    ctrl = [M.control_metrics(m, t["trajectory"]) for m, t in zip(outs, tasks) if "trajectory" in t]
+    ctrl = [{**M.control_metrics(m, t["trajectory"]), "path_skate": M.skate_ratio(m, TRAIN_FPS)}
+            for m, t in zip(outs, tasks) if "trajectory" in t]
     if ctrl:
         row.update({k: _mean([c[k] for c in ctrl]) for k in ctrl[0]})
     edits = [M.edit_metrics(t["edit"]["base"], m, t["edit"]["parts"], t["edit"]["frames"])
@@ -278,6 +213,8 @@ def run_row(name, generate, tasks, captions, ev, reference):
     mm_tasks = [t for t in tasks if t["kind"] == "content"][:8]
     per_prompt = [ev.embed([generate(t, s) for s in SEEDS]) for t in mm_tasks]
     row["multimodality"] = M.multimodality(per_prompt, num_pairs=3, seed=SEED)
+    from . import bench_timeline
+    row.update(bench_timeline.score(ev, generate, timeline))
     row["speed"] = speed(generate)
     row["seconds_total"] = round(time.perf_counter() - t0, 1)
     return row
@@ -303,11 +240,44 @@ def speed(generate):
             if secs == 6.0 and "timing" in m.meta:
                 stages.append(m.meta["timing"])
         out[f"{secs:g}s"] = float(np.median(runs))
+    task = {"id": "speed", "kind": "speed", "expect": {}, "seconds": 6.0, "variations": 4}
+    out["4x6s"] = _median_time(generate, [dict(task, text=t) for t in SPEED_TEXTS])
+    task = {"id": "speed", "kind": "speed", "expect": {}, "seconds": 10.0, "preset": "draft"}
+    out["10s_draft"] = _median_time(generate, [dict(task, text=t + " (draft)")
+                                               for t in SPEED_TEXTS])
+    if getattr(generate, "cli", False):
+        out["cli_10s"] = cli_seconds()
     for k in ("text", "sample", "post"):
         vals = [st[k] for st in stages if k in st]
         if vals:
             out[f"6s_{k}"] = float(np.median(vals))
     return out
+
+
+def _median_time(generate, tasks):
+    runs = []
+    for t in tasks:
+        s = time.perf_counter()
+        generate(t, SEED)
+        runs.append(time.perf_counter() - s)
+    return float(np.median(runs))
+
+
+def cli_seconds():
+    """Whole-process seconds of `python -m core generate` for a 10 s motion (median of 3):
+    interpreter start, imports, model and encoder loading, generation, writing."""
+    import subprocess
+    import tempfile
+    from .paths import REPO_ROOT
+    runs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, text in enumerate(SPEED_TEXTS):
+            s = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "core", "generate", "--text", text,
+                            "--seconds", "10", "--out", f"{tmp}/m{i}.npz"], cwd=REPO_ROOT,
+                           check=True, capture_output=True)
+            runs.append(time.perf_counter() - s)
+    return float(np.median(runs))
 
 
 def caption_tasks(clips):
@@ -390,7 +360,8 @@ COLUMNS = [("part_acc", "part acc", "{:.2f}"), ("acc_content", "content acc", "{
            ("multimodality", "MModality", "{:.2f}"), ("r_top1", "R@1", "{:.2f}"),
            ("r_top3", "R@3", "{:.2f}"), ("mm_dist", "MM-dist", "{:.2f}"),
            ("foot_sliding_cm_s", "slide cm/s", "{:.1f}"), ("floating_cm", "float cm", "{:.1f}"),
-           ("penetration_cm", "penetr. cm", "{:.1f}"), ("jitter_m_s3", "jerk m/s3", "{:.0f}")]
+           ("penetration_cm", "penetr. cm", "{:.1f}"), ("jitter_m_s3", "jerk m/s3", "{:.0f}"),
+           ("skate_ratio", "skate", "{:.3f}")]
 KINDS = [(f"part_acc/{k}", k, "{:.2f}") for k in
          ("content", "paraphrase", "compositional", "leakage", "sequential", "per-part",
           "trajectory", "edit")]
@@ -399,7 +370,8 @@ CONTROL = [("traj_err", "Traj err", "{:.2f}"), ("loc_err", "Loc err", "{:.2f}"),
            ("edit_outside_deg", "edit out deg", "{:.2f}"), ("edit_outside_mm", "edit out mm",
                                                            "{:.1f}"),
            ("edit_inside_deg", "edit in deg", "{:.1f}"), ("edit_seam_ratio", "seam accel x",
-                                                         "{:.2f}")]
+                                                         "{:.2f}"),
+           ("path_skate", "path skate", "{:.3f}")]
 
 
 def _table(rows, cols):
@@ -416,6 +388,7 @@ def _table(rows, cols):
 
 
 def report(result):
+    from . import bench_timeline
     rows = result["rows"]
     speed_rows = [r for r in rows if "speed" in r]
     lines = [BEGIN, "", f"`{result['command']}` ({result['date']}, {result['seconds']:.0f} s, "
@@ -426,15 +399,21 @@ def report(result):
              "Part-activity accuracy by prompt kind:", "",
              _table([r for r in rows if any(k.startswith("part_acc/") for k in r)], KINDS), "",
              "Control and edits:", "", _table([r for r in rows if "traj_err" in r], CONTROL), "",
+             "Time line and control (sequences and a 60 s motion scored per period, "
+             "keyframes, loops, 4 variations, paths run):", "",
+             _table([r for r in rows if "seq_period_acc" in r], bench_timeline.COLUMNS), "",
              "Seconds per sample (stages of the 6 s samples: text encoding, sampling, "
-             "post-processing):", "",
-             "| row | 2 s | 6 s | 10 s | 6 s text | 6 s sample | 6 s post |",
-             "|---|---|---|---|---|---|---|"]
+             "post-processing; 4 variations of 6 s in one call; the draft preset; the whole "
+             "`python -m core generate` process for 10 s):", "",
+             "| row | 2 s | 6 s | 10 s | 6 s text | 6 s sample | 6 s post | 4 x 6 s | 10 s draft "
+             "| CLI 10 s |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in speed_rows:
         sp = r["speed"]
         lines.append(f"| {r['name']} | " + " | ".join(
             "-" if sp.get(k) is None else f"{sp[k]:.4f}"
-            for k in ("2s", "6s", "10s", "6s_text", "6s_sample", "6s_post")) + " |")
+            for k in ("2s", "6s", "10s", "6s_text", "6s_sample", "6s_post", "4x6s",
+                      "10s_draft", "cli_10s")) + " |")
     lines += ["", END]
     return "\n".join(lines)
 
@@ -477,8 +456,10 @@ def cli_run(args):
     print(f"  {rows[-1]['name']}: done", flush=True)
     gens = [] if args.no_baseline else [(Retrieval.name, Retrieval(train))]
     gens += [(spec, load_generator(spec)) for spec in args.generator]
+    from . import bench_timeline
+    timeline = bench_timeline.tasks(test)
     for name, gen in gens:
-        rows.append(run_row(name, gen, tasks, captions, ev, reference))
+        rows.append(run_row(name, gen, tasks, captions, ev, reference, timeline))
         print(f"  {name}: done ({rows[-1]['seconds_total']} s)", flush=True)
     result = {"command": _command(args), "date": time.strftime("%Y-%m-%d"), "tasks": len(tasks),
               "captions": len(captions),

@@ -14,6 +14,8 @@ COMMANDS = {
     "retarget": (".retarget", "retarget a BVH file onto the SMPL skeleton, write a motion .npz"),
     "export-bvh": (".bvh", "write a motion .npz as a BVH file"),
     "decompose": (".text.decompose", "split a text into body-part texts and periods"),
+    "generate": (".generate.cli", "generate motion from text, part texts, a path, an edit or "
+                                  "keyframes"),
     "describe": (".text.describe", "describe a motion .npz in words, per part and period"),
     "dataset": (".dataset", "build or inspect the training-set cache (build, stats)"),
     "metrics": (".metrics", "physical (and with --trajectory, path) metrics of motion .npz files"),

@@ -18,7 +18,7 @@ import numpy as np
 from . import quat as Q
 from .errors import MotionError
 from .motion import Motion, foot_contacts, load_npz
-from .skeleton import FEET, NUM_JOINTS, PARENTS, PART_INDICES, PARTS
+from .skeleton import FEET, NUM_JOINTS, PARENTS, PART_INDICES, PARTS, TOES
 from .trajectory import load_trajectory, parse_trajectory, sample_path
 
 THRESHOLD = 0.5      # m: the 50 cm of Traj err / Loc err (OmniControl, KinMo)
@@ -56,6 +56,20 @@ def foot_sliding(motion, fps=None, contacts=None, height=0.05, speed=0.35):
     v = np.linalg.norm(np.diff(feet, axis=0), axis=-1) * fps          # (T-1, 4) m/s
     both = contacts[1:] & contacts[:-1]
     return float(100.0 * v[both].mean()) if np.any(both) else 0.0
+
+
+def skate_ratio(motion, fps=None, height=0.02, step=0.025):
+    """Share of frames (at the motion's or the given rate; the bench uses 20 fps) where a toe
+    within `height` m of its own lowest height over the clip moves more than `step` m on the
+    ground plane since the previous frame (GMD's foot-skate ratio; height-only, so fast slides
+    count too)."""
+    pos, fps = _positions(motion, fps)
+    if len(pos) < 2:
+        return 0.0
+    toes = pos[:, list(TOES)]
+    low = toes[..., 2] < toes[..., 2].min(axis=0) + height
+    moved = np.linalg.norm(np.diff(toes[..., :2], axis=0), axis=-1) > step
+    return float(np.mean(np.any(low[1:] & low[:-1] & moved, axis=-1)))
 
 
 def _lowest(pos):
@@ -138,6 +152,7 @@ def physical_metrics(motion, fps=None, offsets=None):
         "floating_cm": floating(pos, fps),
         "penetration_cm": penetration(pos, fps),
         "jitter_m_s3": jitter(pos, fps),
+        "skate_ratio": skate_ratio(pos, fps),
     }
     if offsets is not None:
         out["bone_length_error_mm"] = bone_length_error(pos, offsets, fps)
@@ -198,7 +213,8 @@ def control_metrics(motion, trajectory, threshold=THRESHOLD):
 def rotation_change_deg(a, b):
     """Angle (degrees) of the rotation between unit quaternions a and b; exactly 0 for equal
     ones (core.quat.angle_between uses atan2 of the relative rotation)."""
-    return np.rad2deg(Q.angle_between(a, b))
+    same = np.all(np.asarray(a) == np.asarray(b), axis=-1)      # exactly 0, not 1e-15
+    return np.where(same, 0.0, np.rad2deg(Q.angle_between(a, b)))
 
 
 def _split_pelvis(q):

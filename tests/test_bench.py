@@ -2,6 +2,7 @@
 import numpy as np
 
 from core import bench
+from core.generate import retrieval
 from core.activity import GROUPS, CONTENTS
 from core.metrics import edit_metrics
 from core.trajectory import parse_trajectory
@@ -31,16 +32,16 @@ def test_suite_is_well_formed():
 def test_loop_to_length_continues_the_path():
     m = random_motion(10)
     m.root_translation[:, 1] = -np.arange(10) * 0.1
-    looped = bench.loop_to_length(m, 25)
+    looped = retrieval.loop_to_length(m, 25)
     assert looped.num_frames == 25
     assert np.allclose(looped.rotations[10:20], m.rotations)
     assert np.isclose(looped.root_translation[10, 1], m.root_translation[0, 1] - 0.9)
-    assert bench.loop_to_length(m, 4).num_frames == 4
+    assert retrieval.loop_to_length(m, 4).num_frames == 4
 
 
 def test_paste_parts_leaves_everything_else_exact():
     base, donor = random_motion(60, seed=1), random_motion(60, seed=2)
-    out = bench.paste_parts(base, donor, ["left_arm"], (10, 40))
+    out = retrieval.paste_parts(base, donor, ["left_arm"], (10, 40))
     e = edit_metrics(base, out, ["left_arm"], (10, 40))
     assert e["outside_deg"] < 1e-9 and e["outside_mm"] < 1e-9 and e["inside_deg"] > 1.0
 

@@ -100,7 +100,7 @@ def test_retrieval_model_matches_held_out_clips_to_their_captions(held_out):
 def test_evaluator_sees_arm_actions_on_a_walking_body(held_out):
     """Compositions the data never shows (a real held-out walk with the arms of a real
     held-out wave/raise pasted in) are read part by part, not by whole-body shortcut."""
-    from core.bench import loop_to_length, paste_parts
+    from core.generate.retrieval import loop_to_length, paste_parts
     from core.evaluate import get_evaluator
     ev = get_evaluator()
     by_content = {}

@@ -111,10 +111,21 @@ def test_fk_error_of_stored_positions(tmp_path):
 def test_physical_metrics_report():
     r = M.physical_metrics(sliding_motion(0.10))
     assert set(r) == {"foot_sliding_cm_s", "floating_cm", "penetration_cm", "jitter_m_s3",
-                      "bone_length_error_mm"}
+                      "bone_length_error_mm", "skate_ratio"}
     assert r["foot_sliding_cm_s"] == pytest.approx(10.0)
     with pytest.raises(MotionError, match="fps"):
         M.physical_metrics(sliding_motion(0.1).positions())
+
+
+def test_skate_ratio_counts_fast_slides_the_slide_column_misses():
+    # 20 fps: a toe on the ground moving 1 m/s steps 5 cm a frame (> 2.5 cm): every step skates
+    fast = sliding_motion(1.0).resample(20.0)
+    assert M.skate_ratio(fast) == pytest.approx(1.0)
+    assert M.foot_sliding(fast) == 0.0          # faster than 35 cm/s: not "in contact" there
+    assert M.skate_ratio(sliding_motion(0.3).resample(20.0)) == 0.0     # 1.5 cm a frame
+    lifted = sliding_motion(1.0).resample(20.0)
+    lifted.root_translation[::2, 2] += 0.05     # toes leave the 2 cm band every other frame
+    assert M.skate_ratio(lifted) == 0.0
 
 
 # ---- trajectory sampling --------------------------------------------------------------------

@@ -106,7 +106,7 @@ def composites(clips, n, seed):
     from a wave/raise clip (looped to length). Without them the part heads learn shortcuts
     (a walking body reads as "arms idle", waving arms as "standing"). Content and style have
     no target here; arm classes come from the donor, locomotion and torso from the base."""
-    from core.bench import loop_to_length, paste_parts
+    from core.generate.retrieval import loop_to_length, paste_parts
     rng = np.random.default_rng(seed)
     bases = [c for c in clips if c.labels["content"] in LOCOMOTION_BASES]
     donors = [c for c in clips if c.labels["content"] in ARM_DONORS]

@@ -1,0 +1,64 @@
+"""The shipped generator as bench generators (`python -m core bench --generator MODULE:FN`).
+
+    diffusion            the product: DDIM from noise, the request's preset (10 steps)
+    diffusion_steps4/20  the same network with 4 or 20 sampler steps (ablation)
+    retrieval_init       SDEdit: start from the retrieval baseline's clip, noise level 0.6
+    GENERATOR_DIR=...    environment variable: score another trained model folder (ablations)
+
+A bench task (core.bench) maps onto a Request field by field.
+"""
+import os
+
+from .pipeline import generate
+from .request import Request
+from .sampler import MODEL_DIR, get_model
+
+
+def task_request(task, seed, **overrides):
+    fields = dict(text=task.get("text", ""), parts=task.get("parts", {}),
+                  seconds=task.get("seconds", 6.0), fps=30.0, seed=seed,
+                  variations=task.get("variations", 1), trajectory=task.get("trajectory"),
+                  edit=task.get("edit"), keyframes=task.get("keyframes"),
+                  loop=task.get("loop", False), preset=task.get("preset", "quality"))
+    fields.update(overrides)
+    return Request(**fields)
+
+
+def _model():
+    return get_model(os.environ.get("GENERATOR_DIR") or MODEL_DIR)
+
+
+def _run(task, seed, init=None, **overrides):
+    ms = generate(task_request(task, seed, **overrides), model=_model(), init=init)
+    return ms if task.get("variations", 1) > 1 else ms[0]
+
+
+def diffusion(task, seed=0):
+    return _run(task, seed)
+
+
+diffusion.cli = True            # the bench also times `python -m core generate` for it
+
+
+def diffusion_steps4(task, seed=0):
+    return _run(task, seed, steps=4)
+
+
+def diffusion_steps20(task, seed=0):
+    return _run(task, seed, steps=20)
+
+
+_bank = {}
+
+
+def retrieval_init(task, seed=0):
+    """Retrieval-initialised denoiser: the nearest training clip (core.generate.retrieval),
+    noised to 0.6 and denoised with the request's text and constraints."""
+    if "retrieval" not in _bank:
+        from ..dataset import load
+        from ..paths import DEFAULT_CACHE
+        from .retrieval import Retrieval
+        _bank["retrieval"] = Retrieval(load(os.environ.get("MOTION_CACHE") or DEFAULT_CACHE,
+                                            "train"))
+    init = _bank["retrieval"](dict(task, variations=1), seed)
+    return _run(task, seed, init=init)

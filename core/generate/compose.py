@@ -1,0 +1,75 @@
+"""Composition of parts and periods: a request's text becomes text tokens per period and a
+period index per frame (STMC-style time line; the parts' texts ride in each period's tokens).
+
+A text is decomposed (core.text.decompose) unless only part texts are given; given part texts
+override the decomposition's in every period. Each period's tokens are its global sentence
+(the whole prompt when there is one period, the period's own phrase otherwise) and its seven
+part texts, in the model's slot order. Frames are split among periods by their weights.
+"""
+import numpy as np
+
+from ..skeleton import PARTS
+from ..text import vocabulary as V
+from .sampler import Conditioning
+
+
+def plan(request):
+    """[{"text": global or None, "parts": {part: text}, "weight"}] for a validated request."""
+    if request.text:
+        from ..text.decompose import decompose
+        d = decompose(request.text, style=request.style)
+        periods = d["periods"]
+        style = d.get("style")
+        out = []
+        for p in periods:
+            glob = request.text if len(periods) == 1 else _styled(p["text"], style)
+            parts = {k: request.parts.get(k, p["parts"][k]) for k in PARTS}
+            out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
+        return out
+    parts = {k: request.parts.get(k, V.IDLE[k]) for k in PARTS}
+    glob = _styled("", request.style) or None
+    return [{"text": glob, "parts": parts, "weight": 1.0}]
+
+
+def _styled(phrase, style):
+    """A period's phrase with the style's adjective in front ("a tired person walks ...")."""
+    if not style or style == "normal" or style not in V.STYLES:
+        return phrase
+    adj = V.STYLES[style]["adjectives"]
+    if not adj:
+        return phrase
+    return f"a {adj[0]} person {phrase}".strip()
+
+
+def frame_periods(periods, num_frames):
+    """(num_frames,) period index of each frame, durations proportional to the weights."""
+    w = np.array([p["weight"] for p in periods], dtype=np.float64)
+    bounds = np.round(np.cumsum(w) / w.sum() * num_frames).astype(int)
+    idx = np.searchsorted(bounds, np.arange(num_frames), side="right")
+    return np.minimum(idx, len(periods) - 1)
+
+
+def encode_periods(periods, slots):
+    """(P, S, 384) text vectors and (P, S) null flags (a period without a global text)."""
+    from ..text.encoder import encode
+    texts, null = [], []
+    for p in periods:
+        for s in slots:
+            t = p["text"] if s == "global" else p["parts"][s]
+            null.append(t is None)
+            texts.append(t if t is not None else "")
+    vec = encode([t or "." for t in texts]).astype(np.float32)
+    P, S = len(periods), len(slots)
+    return vec.reshape(P, S, -1), np.array(null, dtype=np.float32).reshape(P, S)
+
+
+def window_conditioning(vec, null, frame_period, a, b):
+    """Conditioning of frames [a, b): the tokens of the periods those frames belong to."""
+    fp = frame_period[a:b]
+    present = np.unique(fp)
+    local = {int(p): i for i, p in enumerate(present)}
+    S = vec.shape[1]
+    return Conditioning(text=vec[present].reshape(-1, vec.shape[-1]),
+                        text_period=np.repeat(np.arange(len(present)), S),
+                        period=np.array([local[int(p)] for p in fp], dtype=np.int64),
+                        text_null=null[present].reshape(-1))

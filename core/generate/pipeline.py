@@ -1,0 +1,223 @@
+"""generate(Request) -> [Motion]: conditioning, windows, sampling, post-processing.
+
+Everything the product asks of the generator is known values + a mask over frames x channels
+at the model's rate (core.generate.representation), in one ground frame:
+- a path: root x, y and heading on every frame;
+- a regional edit: every channel of the base except the edited parts' over the edited frames;
+- keyframes: whole poses at some frames;
+- long motions: windows of the model's length overlapping by OVERLAP frames, each with the
+  previous window's tail as known frames (re-expressed in the window's own start frame).
+Post-processing then writes the known values exactly at the output rate.
+"""
+import time
+
+import numpy as np
+
+from .. import quat as Q
+from ..motion import Motion, resample
+from ..trajectory import sample_path
+from . import compose, postprocess as P
+from . import representation as R
+from .request import Request
+from .sampler import Cancelled, get_model
+
+OVERLAP_SECONDS = 2.0
+
+
+def generate(request, progress=None, model=None, init=None, strength=0.6):
+    """Motions for a Request (CONTRACT.md section 6), one per variation. `progress(fraction,
+    message)` is called as it goes; returning False cancels (raises Cancelled).
+
+    init: a Motion to start from instead of noise (SDEdit at noise level `strength`; the
+    retrieval-initialised variant of the bench), placed in the request's ground frame."""
+    if not isinstance(request, Request):
+        raise TypeError("generate() takes a core.generate.Request")
+    t0 = time.perf_counter()
+    req, n_out = request.validated()
+    model = model or get_model()
+    fps_m, fps_out = model.fps, float(req.fps)
+    # model frames covering the output's duration (resampled down to n_out afterwards)
+    L = max(2, int(np.ceil((n_out - 1) * fps_m / fps_out - 1e-9)) + 1)
+    _report(progress, 0.0, "reading the text")
+    periods = compose.plan(req)
+    vec, null = compose.encode_periods(periods, model.slots)
+    frame_period = compose.frame_periods(periods, L)
+    t1 = time.perf_counter()
+
+    known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out)
+    seeds = [req.seed + k for k in range(req.variations)]
+    x_init = None
+    if init is not None:
+        im = _interp_motion(init, np.minimum(np.arange(L) * init.fps / fps_m,
+                                             init.num_frames - 1))
+        x_init, _ = R.motion_to_features(im)
+        x_init = R.unframe(x_init, origin, yaw)
+    x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
+                        x_init, strength)
+    t2 = time.perf_counter()
+
+    _report(progress, 0.95, "post-processing")
+    out = []
+    for k, seed in enumerate(seeds):
+        m = _finish(x[k], req, n_out, fps_m, origin, yaw, path)
+        m.meta = _meta(req, periods, seed, model)
+        out.append(m)
+    t3 = time.perf_counter()
+    for m in out:
+        m.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1, "post": t3 - t2}
+    _report(progress, 1.0, "done")
+    return out
+
+
+def _report(progress, frac, message):
+    if progress is not None and progress(frac, message) is False:
+        raise Cancelled("generation cancelled")
+
+
+def _times_at(n, fps, fps_m, L):
+    """Model-rate frame times clipped to the output's duration, in output frames."""
+    t = np.minimum(np.arange(L) / fps_m, (n - 1) / fps)
+    return t * fps
+
+
+def _interp_motion(m, frames):
+    """Motion sampled at fractional frame positions (linear root, slerped rotations)."""
+    i0 = np.clip(np.floor(frames).astype(int), 0, m.num_frames - 1)
+    i1 = np.minimum(i0 + 1, m.num_frames - 1)
+    w = frames - i0
+    root = m.root_translation[i0] * (1 - w[:, None]) + m.root_translation[i1] * w[:, None]
+    rots = Q.slerp(m.rotations[i0], m.rotations[i1], w[:, None])
+    return Motion(m.fps, root, rots, m.offsets.copy())
+
+
+def _constraints(req, L, n_out, fps_m, fps_out):
+    """Known values (L, F), mask (L, F) in one ground frame (origin, yaw), and the path at the
+    output rate (positions, headings or None) when there is one."""
+    known = np.zeros((L, R.FEATURES))
+    mask = np.zeros((L, R.FEATURES), dtype=bool)
+    origin, yaw, path = np.zeros(2), 0.0, None
+    at = _times_at(n_out, fps_out, fps_m, L)
+    if req.edit is not None:
+        base = req.edit["base"]
+        b = _interp_motion(base, at)
+        o3, yaw = R.canonical_transform(base.root_translation[0], Q.yaw(base.rotations[0, 0]))
+        origin = o3[:2]
+        known, _ = R.motion_to_features(b, o3, yaw)
+        mask[:] = True
+        start, stop = req.edit["frames"]
+        inside = (at >= start - 1e-9) & (at < stop - 1e-9)
+        if not inside.any():                       # a range between two model frames
+            inside[int(np.clip(np.round(start * fps_m / fps_out), 0, L - 1))] = True
+        mask[np.ix_(inside, R.part_mask(req.edit["parts"]))] = False
+    if req.trajectory is not None:
+        pos, head = sample_path(req.trajectory, n_out, fps_out)
+        path = (pos, head if req.trajectory["facing"] is not None else None)
+        pm = np.stack([np.interp(at, np.arange(n_out), pos[:, 0]),
+                       np.interp(at, np.arange(n_out), pos[:, 1])], -1)
+        hm = np.interp(at, np.arange(n_out), np.unwrap(head))
+        if req.edit is None:
+            origin, yaw = pm[0].copy(), float(hm[0])
+        g = np.zeros((L, R.FEATURES))
+        g[:, 0:2], g[:, 3], g[:, 4] = pm, np.sin(hm), np.cos(hm)
+        g = R.reframe(g, origin, yaw)
+        known[:, 0:5] = np.where(np.arange(5) == 2, known[:, 0:5], g[:, 0:5])
+        mask[:, [0, 1, 3, 4]] = True
+    if req.keyframes is not None:
+        poses, frames = req.keyframes["motion"], req.keyframes["frames"]
+        if req.edit is None and req.trajectory is None:
+            origin = poses.root_translation[0, :2].copy()
+            yaw = float(Q.yaw(poses.rotations[0, 0]))
+        kx, _ = R.motion_to_features(poses, np.array([*origin, 0.0]), yaw)
+        for k, f in enumerate(frames):
+            i = int(np.argmin(np.abs(at - f)))
+            known[i, :R.CONTACTS.start] = kx[k, :R.CONTACTS.start]
+            mask[i, :R.CONTACTS.start] = True
+    return known, mask, origin, yaw, path
+
+
+def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
+                    x_init=None, strength=1.0):
+    """(K, L, F) features in the constraints' ground frame, window by window."""
+    L, W = known.shape[0], model.window
+    overlap = int(round(OVERLAP_SECONDS * model.fps))
+    starts = [0]
+    while starts[-1] + W < L:
+        starts.append(starts[-1] + W - overlap)
+    K = len(seeds)
+    x = np.zeros((K, L, R.FEATURES))
+    for w, a in enumerate(starts):
+        b = min(a + W, L)
+        kn = np.repeat(known[None, a:b], K, 0)
+        mk = np.repeat(mask[None, a:b], K, 0)
+        frames = []
+        if a > 0:
+            tail = min(overlap, b - a)
+            kn[:, :tail] = x[:, a:a + tail]
+            mk[:, :tail] = True
+        for k in range(K):
+            # each window starts in its own first frame's ground frame, as in training
+            if a > 0:
+                o, y = R.frame_of(x[k], a)
+            else:
+                o, y = np.zeros(2), 0.0
+            frames.append((o, y))
+            kn[k] = R.reframe(kn[k], o, y)
+        cond = compose.window_conditioning(vec, null, frame_period, a, b)
+        span = ((5 + 90 * w / len(starts)) / 100, (5 + 90 * (w + 1) / len(starts)) / 100)
+        init = None
+        if x_init is not None:
+            init = np.stack([R.reframe(x_init[a:b], o, y) for o, y in frames])
+        xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
+                          guidance=req.guidance, init=init,
+                          strength=strength if init is not None else 1.0,
+                          progress=progress, progress_span=span)
+        for k, (o, y) in enumerate(frames):
+            x[k, a:b] = R.unframe(xs[k], o, y)
+    return x
+
+
+def _finish(x, req, n_out, fps_m, origin, yaw, path):
+    """Features of one variation -> the output Motion with every constraint exact."""
+    base = req.edit["base"] if req.edit is not None else None
+    offsets = base.offsets if base is not None else None
+    kw = {} if offsets is None else {"offsets": offsets}
+    m, contacts = R.features_to_motion(x, fps_m, (*origin, 0.0), yaw, **kw)
+    out = resample(m, req.fps)
+    idx = np.minimum(np.round(np.arange(out.num_frames) * fps_m / req.fps).astype(int),
+                     len(contacts) - 1)
+    contacts = contacts[idx]
+    if out.num_frames < n_out:                 # rounding: hold the last frame
+        pad = n_out - out.num_frames
+        out = Motion(out.fps, np.concatenate([out.root_translation,
+                                              np.repeat(out.root_translation[-1:], pad, 0)]),
+                     np.concatenate([out.rotations, np.repeat(out.rotations[-1:], pad, 0)]),
+                     out.offsets)
+        contacts = np.concatenate([contacts, np.repeat(contacts[-1:], pad, 0)])
+    out = out.slice(0, n_out)
+    contacts = contacts[:n_out]
+    free_legs = ["left_leg", "right_leg"]
+    if base is not None:
+        free_legs = [p for p in free_legs if p in req.edit["parts"]]
+    elif req.keyframes is None:
+        out = out.grounded()
+    if free_legs and req.keyframes is None:
+        out = P.plant_feet(out, contacts, free_legs)
+    if req.loop:                     # after the feet: the loop's seam is what must be exact
+        out = P.close_loop(P.close_loop(out))
+    if path is not None:
+        out = P.follow_path(out, path[0], path[1])
+    if req.keyframes is not None:
+        out = P.hit_keyframes(out, req.keyframes["motion"], req.keyframes["frames"])
+    if base is not None:
+        out = P.paste_edit(base, out, req.edit["parts"], req.edit["frames"])
+    return out
+
+
+def _meta(req, periods, seed, model):
+    return {"text": req.text, "parts": periods[0]["parts"] if len(periods) == 1 else None,
+            "periods": [{"text": p["text"], "parts": p["parts"], "weight": p["weight"]}
+                        for p in periods],
+            "style": req.style, "seed": seed, "guidance": req.guidance, "steps": req.steps,
+            "model": model.version, "loop": req.loop,
+            "edit": None if req.edit is None else {"parts": req.edit["parts"],
+                                                    "frames": list(req.edit["frames"])}}

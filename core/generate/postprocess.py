@@ -1,0 +1,196 @@
+"""Post-processing in numpy: exact constraints, seams, loops, feet.
+
+Known values are never left to the network: `paste_edit`, `follow_path` and `hit_keyframes`
+write them exactly (the base bit for bit outside an edit, the path's positions and headings,
+the keyed poses) and spread the difference over the frames next to them, so the seam into
+known frames stays smooth. `plant_feet` locks feet during predicted contacts with two-bone leg
+IK; it changes only leg rotations, and only of legs that are free.
+"""
+import numpy as np
+
+from .. import quat as Q
+from ..skeleton import JOINT_INDEX, PART_INDICES
+from .representation import split_pelvis
+
+BLEND_SECONDS = 0.25          # seam blend inside an edited range
+LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", (0, 1)),
+        "right_leg": ("right_hip", "right_knee", "right_ankle", (2, 3))}
+
+
+def _ramp(n, start, stop, blend):
+    """(n,) weights: 0 outside [start, stop), rising over `blend` frames from each boundary
+    that lies inside the motion."""
+    f = np.arange(n, dtype=np.float64)
+    w = np.zeros(n)
+    inside = (f >= start) & (f < stop)
+    w[inside] = 1.0
+    if blend > 0:
+        if start > 0:
+            w = np.minimum(w, np.clip((f - start + 1) / (blend + 1), 0, 1))
+        if stop < n:
+            w = np.minimum(w, np.clip((stop - f) / (blend + 1), 0, 1))
+    return w * inside
+
+
+def paste_edit(base, gen, parts, frames):
+    """The base, with the edited parts' channels taken from `gen` over frames [start, stop)
+    (blended in at the seams); everything else is the base's own values, bit for bit."""
+    out = base.copy()
+    T = base.num_frames
+    start, stop = frames
+    w = _ramp(T, start, stop, int(round(BLEND_SECONDS * base.fps)))
+    on = w > 0
+    wj = w[on][:, None]
+    for p in parts:
+        for j in PART_INDICES[p]:
+            if j != 0:
+                out.rotations[on, j] = Q.slerp(base.rotations[on, j], gen.rotations[on, j],
+                                               wj[:, 0])
+    if "trajectory" in parts or "torso" in parts:
+        by, bt = split_pelvis(base.rotations[on, 0])
+        gy, gt = split_pelvis(gen.rotations[on, 0])
+        yaw = by + w[on] * np.angle(np.exp(1j * (gy - by))) if "trajectory" in parts else by
+        tilt = Q.slerp(bt, gt, w[on]) if "torso" in parts else bt
+        q = Q.mul(Q.from_yaw(yaw), tilt)
+        # a slerp of two level tilts may carry a little yaw: take it out, the heading is exact
+        out.rotations[on, 0] = Q.mul(Q.from_yaw(yaw - Q.yaw(q)), q)
+    if "trajectory" in parts:
+        out.root_translation[on] = ((1 - wj) * base.root_translation[on]
+                                    + wj * gen.root_translation[on])
+    return out
+
+
+def follow_path(motion, positions, headings=None):
+    """Root ground position set to the path exactly; pelvis heading too, when given (the tilt
+    and roll stay the generated ones)."""
+    out = motion.copy()
+    out.root_translation[:, :2] = positions
+    if headings is not None:
+        _, tilt = split_pelvis(out.rotations[:, 0])
+        out.rotations[:, 0] = Q.mul(Q.from_yaw(headings), tilt)
+    return out
+
+
+def hit_keyframes(motion, poses, frames):
+    """Each keyed frame set to its pose exactly; the difference fades out over the frames
+    around it (up to half-way to the next key, at most one second)."""
+    out = motion.copy()
+    T = motion.num_frames
+    f = np.arange(T)
+    reach = int(round(motion.fps))
+    for k, fk in enumerate(frames):
+        lo = fk - (fk - frames[k - 1]) // 2 if k > 0 else fk - reach
+        hi = fk + (frames[k + 1] - fk) // 2 if k + 1 < len(frames) else fk + reach
+        left, right = max(fk - lo, 1), max(hi - fk, 1)
+        d = np.where(f <= fk, (fk - f) / left, (f - fk) / right)
+        w = np.where(d < 1, 0.5 * (1 + np.cos(np.pi * np.clip(d, 0, 1))), 0.0)
+        on = w > 0
+        r = Q.mul(Q.conj(out.rotations[fk]), poses.rotations[k])            # (22, 4)
+        dr = poses.root_translation[k] - out.root_translation[fk]
+        ident = np.broadcast_to(np.array([1.0, 0, 0, 0]), r.shape)
+        step = Q.slerp(ident[None], r[None], w[on][:, None])                  # (n, 22, 4)
+        out.rotations[on] = Q.mul(out.rotations[on], step)
+        out.root_translation[on] += w[on][:, None] * dr
+        out.rotations[fk] = poses.rotations[k]
+        out.root_translation[fk] = poses.root_translation[k]
+    return out
+
+
+def close_loop(motion):
+    """Make the last frame continue into the first: the pose one step after the last
+    (extrapolated) becomes the first pose, the difference spread linearly over the clip.
+    The root keeps its travel on the ground; its height loops."""
+    out = motion.copy()
+    T = motion.num_frames
+    if T < 3:
+        return out
+    rot = out.rotations
+    nxt = Q.mul(rot[-1], Q.mul(Q.conj(rot[-2]), rot[-1]))
+    r = Q.mul(Q.conj(nxt), rot[0])
+    w = np.arange(T) / (T - 1)
+    ident = np.broadcast_to(np.array([1.0, 0, 0, 0]), r.shape)
+    out.rotations = Q.mul(rot, Q.slerp(ident[None], r[None], w[:, None]))
+    z = out.root_translation[:, 2]
+    dz = z[0] - (2 * z[-1] - z[-2])
+    out.root_translation[:, 2] = z + w * dz
+    return out
+
+
+def loop_error(motion):
+    """(largest joint angle in degrees, root height error in m) between the first frame and
+    the continuation of the last one: 0 for a perfect loop."""
+    rot = motion.rotations
+    nxt = Q.mul(rot[-1], Q.mul(Q.conj(rot[-2]), rot[-1]))
+    ang = np.rad2deg(Q.angle_between(nxt, rot[0]))
+    z = motion.root_translation[:, 2]
+    return float(ang.max()), float(abs(z[0] - (2 * z[-1] - z[-2])))
+
+
+# ---- feet ---------------------------------------------------------------------------------
+def _runs(mask):
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]))
+
+
+def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
+    """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
+    toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
+    frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
+    out = motion.copy()
+    T = motion.num_frames
+    for leg in legs:
+        hip, knee, ankle, cols = LEGS[leg]
+        c = contacts[:, cols[0]] | contacts[:, cols[1]]
+        pos = out.positions()
+        target = pos[:, JOINT_INDEX[ankle]].copy()
+        weight = np.zeros(T)
+        for s, e in _runs(c):
+            if e - s < 2:
+                continue
+            lock = pos[s:e, JOINT_INDEX[ankle]].mean(0)
+            lo, hi = max(0, s - ease), min(T, e + ease)
+            for f in range(lo, hi):
+                w = 1.0 if s <= f < e else 1.0 - (min(abs(f - s), abs(f - (e - 1))) / (ease + 1))
+                if w > weight[f]:
+                    weight[f] = w
+                    target[f] = w * lock + (1 - w) * pos[f, JOINT_INDEX[ankle]]
+        on = weight > 0
+        if on.any():
+            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
+                               target, on)
+    return out
+
+
+def _norm(v):
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
+
+
+def _two_bone_ik(motion, a, b, c, target, on):
+    """Analytic two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`."""
+    out = motion.copy()
+    pos = out.positions()[on]
+    g = out.global_rotations()[on]
+    pa, pb, pc, t = pos[:, a], pos[:, b], pos[:, c], target[on]
+    lab = np.linalg.norm(pb - pa, axis=-1)
+    lbc = np.linalg.norm(pc - pb, axis=-1)
+    lat = np.clip(np.linalg.norm(t - pa, axis=-1), 1e-4, (lab + lbc) * 0.999)
+
+    def ang(u, v):
+        return np.arccos(np.clip(np.sum(_norm(u) * _norm(v), -1), -1.0, 1.0))
+    ac_ab0, ba_bc0, ac_at0 = ang(pc - pa, pb - pa), ang(pa - pb, pc - pb), ang(pc - pa, t - pa)
+    ac_ab1 = np.arccos(np.clip((lbc ** 2 - lab ** 2 - lat ** 2) / (-2 * lab * lat), -1, 1))
+    ba_bc1 = np.arccos(np.clip((lat ** 2 - lab ** 2 - lbc ** 2) / (-2 * lab * lbc), -1, 1))
+    axis0 = _norm(np.cross(pc - pa, pb - pa))
+    axis1 = _norm(np.cross(pc - pa, t - pa))
+    r0 = Q.from_axis_angle(axis0, ac_ab1 - ac_ab0)
+    r1 = Q.from_axis_angle(axis0, ba_bc1 - ba_bc0)
+    r2 = Q.from_axis_angle(axis1, ac_at0)
+    ga, gb, gc = g[:, a], g[:, b], g[:, c]
+    rot = out.rotations
+    rot[on, a] = Q.mul(rot[on, a], Q.mul(Q.conj(ga), Q.mul(r2, Q.mul(r0, ga))))
+    rot[on, b] = Q.mul(rot[on, b], Q.mul(Q.conj(gb), Q.mul(r1, gb)))
+    gb_new = Q.mul(Q.mul(r2, r0), Q.mul(r1, gb))
+    rot[on, c] = Q.mul(Q.conj(gb_new), gc)          # the foot keeps its world orientation
+    for j in (a, b, c):
+        rot[on, j] = Q.normalize(rot[on, j])
+    return out

@@ -1,0 +1,147 @@
+"""The shipped generator network (ONNX) and its few-step DDIM sampler with classifier-free
+guidance and known-value inpainting (numpy + onnxruntime; no torch).
+
+    model = get_model()                    # once per process
+    x = model.sample(cond, known, mask, seeds=[0, 1], steps=10, guidance=2.5)  # (K, L, F)
+
+`models/generator/config.json` is the one source of the frame rate, feature size, window,
+text slots and normalisation statistics. Known values are written into the predicted clean
+motion at every step (hard inpainting in x0 space), so the network sees them both as input
+channels and through the trajectory of the sampler. K variations run as one batched call
+(with their unconditional twins for guidance).
+"""
+import json
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import MotionError
+from ..paths import GENERATOR_DIR as MODEL_DIR
+from ..runtime import session
+from . import representation as R
+from .schedule import alpha_bar, ddim_times
+
+REBUILD = "make train"
+# Two threads: the sampler is the product's hot loop. The ONNX CPU kernels split work by
+# output rows, so results stay bit-identical run to run at a fixed thread count.
+THREADS = 2
+
+
+class Cancelled(Exception):
+    """The progress callback returned False: generation stopped, nothing returned."""
+
+
+@dataclass
+class Conditioning:
+    """Text tokens for the frames of one window: text (N, 384) unit vectors, N = periods x
+    slots; text_period (N,) and frame period (L,) indices say which frames see which tokens;
+    text_null (N,) marks tokens left out (guidance drops all of them)."""
+    text: np.ndarray
+    text_period: np.ndarray
+    period: np.ndarray
+    text_null: np.ndarray
+
+
+class Model:
+    def __init__(self, model_dir=MODEL_DIR, threads=THREADS):
+        self.dir = Path(model_dir)
+        cfg_path, onnx_path = self.dir / "config.json", self.dir / "generator.onnx"
+        for p in (cfg_path, onnx_path):
+            if not p.is_file():
+                raise MotionError(f"{p}: generator file missing (rebuild it with: {REBUILD})")
+        try:
+            self.config = json.loads(cfg_path.read_text(encoding="utf-8"))
+            self.mean = np.asarray(self.config["mean"], dtype=np.float32)
+            self.std = np.asarray(self.config["std"], dtype=np.float32)
+            self.fps = float(self.config["fps"])
+            self.window = int(self.config["window"])
+            self.k = int(self.config["downsample"])
+            self.slots = tuple(self.config["slots"])
+            ab = alpha_bar(int(self.config["diffusion_steps"]))
+        except (ValueError, KeyError, TypeError) as e:
+            raise MotionError(f"{cfg_path}: corrupt generator config ({type(e).__name__}: {e}; "
+                              f"{REBUILD})") from None
+        if self.config.get("features") != R.FEATURES or self.mean.shape != (R.FEATURES,):
+            raise MotionError(f"{cfg_path}: made for {self.config.get('features')} features, "
+                              f"this code uses {R.FEATURES} (rebuild it with: {REBUILD})")
+        self.alpha_bar = ab
+        self.session = session(onnx_path, threads, rebuild=REBUILD, what="generator")
+        self.version = str(self.config.get("version", "unknown"))
+
+    def run(self, feeds):
+        return self.session.run(None, feeds)[0]
+
+    def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
+               strength=1.0, progress=None, progress_span=(0.0, 1.0)):
+        """(K, L, F) features (raw units) for one window, one row per seed.
+
+        known (K, L, F) or (L, F) raw values where mask (same shape) is True. init (L, F) or (K, L, F): a motion
+        to start from (SDEdit) at noise level `strength` (1 = pure noise)."""
+        K = len(seeds)
+        known = np.broadcast_to(known, (K,) + known.shape[-2:])
+        mask = np.broadcast_to(mask, (K,) + mask.shape[-2:])
+        L = known.shape[1]
+        pad = (-L) % self.k
+        Lp = L + pad
+        kn = np.zeros((K, Lp, R.FEATURES), np.float32)
+        kn[:, :L] = (known - self.mean) / self.std
+        m = np.zeros((K, Lp, R.FEATURES), np.float32)
+        m[:, :L] = mask
+        valid = np.zeros(Lp, np.float32)
+        valid[:L] = 1.0
+        period = np.concatenate([cond.period, np.full(pad, cond.period[-1])]).astype(np.int64)
+        guided = guidance != 1.0
+        rows = 2 * K if guided else K
+        null = np.repeat(cond.text_null[None].astype(np.float32), rows, 0)
+        if guided:
+            null[K:] = 1.0
+        twice = (lambda a: np.concatenate([a, a])) if guided else (lambda a: a)  # noqa: E731
+        feeds = {"known": twice(kn), "mask": twice(m),
+                 "valid": np.repeat(valid[None], rows, 0),
+                 "period": np.repeat(period[None], rows, 0),
+                 "text": np.repeat(cond.text[None].astype(np.float32), rows, 0),
+                 "text_null": null,
+                 "text_period": np.repeat(cond.text_period[None].astype(np.int64), rows, 0)}
+        ab = self.alpha_bar
+        T = len(ab)
+        times = ddim_times(T, steps, strength)
+        noise = np.stack([np.random.default_rng(int(s)).standard_normal((Lp, R.FEATURES))
+                          for s in seeds]).astype(np.float32)
+        if init is not None:
+            x0 = np.zeros((K, Lp, R.FEATURES), np.float32)
+            x0[:, :L] = (np.broadcast_to(init, (K, L, R.FEATURES)) - self.mean) / self.std
+            a = ab[times[0]]
+            x = np.sqrt(a) * x0 + np.sqrt(1 - a) * noise
+        else:
+            x = noise
+        x = x.astype(np.float32)
+        lo, hi = progress_span
+        for i, t in enumerate(times):
+            xin = np.concatenate([x, x]) if guided else x
+            out = self.run({"x_t": xin, "t": np.full(rows, t / T, np.float32), **feeds})
+            x0 = out[K:] + guidance * (out[:K] - out[K:]) if guided else out
+            x0 = np.where(m > 0, kn, x0)
+            if i + 1 < len(times):
+                a, a_next = ab[t], ab[times[i + 1]]
+                eps = (x - np.sqrt(a) * x0) / np.sqrt(1 - a)
+                x = (np.sqrt(a_next) * x0 + np.sqrt(1 - a_next) * eps).astype(np.float32)
+            if progress is not None:
+                frac = hi if i + 1 == len(times) else lo + (hi - lo) * (i + 1) / len(times)
+                if progress(frac, f"sampling step {i + 1}/{len(times)}") is False:
+                    raise Cancelled("generation cancelled")
+        return (x0[:, :L] * self.std + self.mean).astype(np.float64)
+
+
+_lock = threading.Lock()
+_models = {}
+
+
+def get_model(model_dir=MODEL_DIR):
+    """Loaded once per process (per folder) and reused."""
+    key = str(Path(model_dir).resolve())
+    with _lock:
+        if key not in _models:
+            _models[key] = Model(model_dir)
+        return _models[key]

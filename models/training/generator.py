@@ -1,0 +1,559 @@
+"""Train the part-aware masked motion generator and export it to ONNX (torch: training env only).
+
+    .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
+        [--steps N] [--batch B] [--no-composites] [--work DIR] [--fresh]
+
+One network serves every use through conditioning (CondMDI / MaskControl style): an
+x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
+two frames a token, that sees
+- the noisy motion, known values and their mask (frames x channels): random masks of every
+  kind the product uses (free, path, regional edit, keyframes, prefix for long motions);
+- text tokens per period: the global caption and the seven part texts (MiniLM vectors), each
+  frame attending only to its own period's tokens ("A, then B" samples are two clips joined);
+- composites the data never shows (a wave clip's arms on a walk), labelled part by part.
+Text is dropped at random (all of it, the global text, single parts) for classifier-free
+guidance. Progress and ETA go to the terminal; a checkpoint is written every few minutes to
+--work, and a rerun resumes from it (same seed, same batches).
+"""
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from core.dataset import TRAIN_FPS, load  # noqa: E402
+from core.generate import representation as R  # noqa: E402
+from core.generate.schedule import alpha_bar  # noqa: E402
+from core.paths import DEFAULT_CACHE, GENERATOR_DIR  # noqa: E402
+from core.skeleton import PARTS  # noqa: E402
+from core.text.vocabulary import IDLE  # noqa: E402
+
+SEED = 0
+SLOTS = ("global",) + PARTS          # text tokens of one period, in this order
+CONFIG = {
+    "version": "t2m-gen-1",
+    "fps": TRAIN_FPS,
+    "features": R.FEATURES,
+    "window": 160,                   # frames (8 s at 20 fps) the model was trained on
+    "downsample": 2,                 # frames per token
+    "width": 256, "layers": 4, "heads": 4, "ff": 768,
+    "text_dim": 384, "slots": list(SLOTS),
+    "diffusion_steps": 1000,
+}
+CAPTIONS_PER_CLIP = 6
+P_KIND = {"single": 0.45, "composite": 0.30, "sequence": 0.25}
+LOCOMOTION = ("walk", "run", "dash", "walk-back", "walk-left", "walk-right", "walk-turn-left",
+              "walk-turn-right")
+ARM_DONORS = ("wave-left-hand", "wave-right-hand", "wave-both-hands", "raise-up-left-hand",
+              "raise-up-right-hand", "raise-up-both-hands", "bye", "byebye", "guide", "respond",
+              "call")
+ARMS = ("left_arm", "right_arm")
+
+
+# ---- the network ---------------------------------------------------------------------------
+class Attention(nn.Module):
+    """Plain matmul attention (exports to ONNX as it is) with an additive bias."""
+
+    def __init__(self, d, heads):
+        super().__init__()
+        self.h = heads
+        self.q = nn.Linear(d, d)
+        self.kv = nn.Linear(d, 2 * d)
+        self.o = nn.Linear(d, d)
+
+    def forward(self, x, ctx, bias):
+        B, L, D = x.shape
+        N = ctx.shape[1]
+        hd = D // self.h
+        q = self.q(x).reshape(B, L, self.h, hd).transpose(1, 2)
+        k, v = self.kv(ctx).reshape(B, N, 2, self.h, hd).permute(2, 0, 3, 1, 4)
+        a = torch.matmul(q, k.transpose(-1, -2)) * (hd ** -0.5) + bias[:, None]
+        a = torch.softmax(a, dim=-1)
+        return self.o(torch.matmul(a, v).transpose(1, 2).reshape(B, L, D))
+
+
+class Block(nn.Module):
+    def __init__(self, d, heads, ff):
+        super().__init__()
+        self.n1, self.n2, self.n3 = nn.LayerNorm(d), nn.LayerNorm(d), nn.LayerNorm(d)
+        self.sa = Attention(d, heads)
+        self.ca = Attention(d, heads)
+        self.ff = nn.Sequential(nn.Linear(d, ff), nn.GELU(), nn.Linear(ff, d))
+
+    def forward(self, h, self_bias, tok, cross_bias):
+        x = self.n1(h)
+        h = h + self.sa(x, x, self_bias)
+        h = h + self.ca(self.n2(h), tok, cross_bias)
+        return h + self.ff(self.n3(h))
+
+
+def sinusoid(x, dim):
+    """(..., dim) sinusoidal embedding of positions/times x (...)."""
+    half = dim // 2
+    freq = torch.exp(-math.log(10000.0) * torch.arange(half, dtype=torch.float32) / half)
+    a = x[..., None].float() * freq
+    return torch.cat([torch.sin(a), torch.cos(a)], -1)
+
+
+class Denoiser(nn.Module):
+    """x0 prediction from (x_t, known, mask, t, text tokens per period)."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        d, F_, k = cfg["width"], cfg["features"], cfg["downsample"]
+        self.k, self.d, self.F = k, d, F_
+        self.inp = nn.Linear(3 * F_ * k, d)
+        self.t_mlp = nn.Sequential(nn.Linear(d, d), nn.SiLU(), nn.Linear(d, d))
+        self.text = nn.Linear(cfg["text_dim"], d)
+        self.slot = nn.Parameter(torch.zeros(len(cfg["slots"]), d))
+        self.null = nn.Parameter(torch.zeros(len(cfg["slots"]), d))
+        self.sink = nn.Parameter(torch.zeros(1, 1, d))
+        self.blocks = nn.ModuleList(Block(d, cfg["heads"], cfg["ff"])
+                                    for _ in range(cfg["layers"]))
+        self.norm = nn.LayerNorm(d)
+        self.out = nn.Linear(d, F_ * k)
+        nn.init.normal_(self.slot, std=0.02)
+        nn.init.normal_(self.null, std=0.02)
+        nn.init.normal_(self.sink, std=0.02)
+
+    def forward(self, x_t, known, mask, t, valid, period, text, text_null, text_period):
+        """x_t, known, mask: (B, L, F) normalised; t: (B,) in [0, 1); valid: (B, L) 0/1;
+        period: (B, L) period index of each frame; text: (B, N, 384) with N = periods x 8;
+        text_null: (B, N) 1 where a token is dropped; text_period: (B, N)."""
+        B, L, _ = x_t.shape
+        k = self.k
+        L2 = L // k
+        h = self.inp(torch.cat([x_t, known * mask, mask], -1).reshape(B, L2, -1))
+        pos = torch.arange(L2, device=h.device)
+        h = h + sinusoid(pos, self.d)[None] + self.t_mlp(sinusoid(t * 1000.0, self.d))[:, None]
+        N = text.shape[1]
+        slot = torch.arange(N, device=h.device) % self.slot.shape[0]
+        tok = self.text(text) + self.slot[slot][None]
+        tok = torch.where(text_null[..., None] > 0.5, self.null[slot][None].expand_as(tok), tok)
+        tok = torch.cat([self.sink.expand(B, 1, self.d), tok], 1)
+        v2 = valid.reshape(B, L2, k).amax(-1)
+        self_bias = ((1.0 - v2) * -1e4)[:, None, :]                        # (B, 1, L2)
+        p2 = period.reshape(B, L2, k)
+        seen = (p2[..., None] == text_period[:, None, None, :]).float().amax(2)   # (B, L2, N)
+        seen = torch.cat([torch.ones(B, L2, 1, device=h.device), seen], -1)
+        cross_bias = (1.0 - seen) * -1e4
+        for blk in self.blocks:
+            h = blk(h, self_bias, tok, cross_bias)
+        return self.out(self.norm(h)).reshape(B, L, self.F)
+
+
+# ---- data ----------------------------------------------------------------------------------
+class Data:
+    """Training clips as world-frame features, with sampled captions as indices into one table
+    of MiniLM vectors; builds batches of every sample kind and mask kind."""
+
+    def __init__(self, cache, work, seed=SEED, log=print):
+        self.rng = np.random.default_rng(seed)
+        prep = Path(work) / "prep.npz"
+        if prep.is_file():
+            z = np.load(prep, allow_pickle=False)
+            self.feats, self.starts, self.lengths = z["feats"], z["starts"], z["lengths"]
+            self.cap, self.table = z["cap"], z["table"]
+            self.contents = [str(c) for c in z["contents"]]
+            self.comp_text = z["comp_text"]
+            log(f"prepared data from {prep}")
+        else:
+            self._prepare(cache, prep, log)
+        self.mean, self.std = self._stats()
+
+    def _prepare(self, cache, prep, log):
+        from core.text.captions import primary_part, sample_caption
+        from core.text.describe import describe
+        from core.text.encoder import encode
+        t0 = time.perf_counter()
+        clips = load(cache, "train")
+        log(f"preparing {len(clips)} training clips (features, {CAPTIONS_PER_CLIP} captions "
+            f"each)")
+        feats, lengths, texts, cap, contents, donor_vp = [], [], {}, [], [], []
+
+        def tid(s):
+            return texts.setdefault(s, len(texts))
+        rng = np.random.default_rng(SEED)
+        for n, c in enumerate(clips):
+            m = c.motion
+            feats.append(R.encode(m.root_translation, m.rotations, m.fps, m.offsets))
+            lengths.append(m.num_frames)
+            d = describe(m)
+            rows = []
+            for _ in range(CAPTIONS_PER_CLIP):
+                s = sample_caption(c.labels, d, rng)
+                rows.append([tid(s["text"])] + [tid(s["parts"][p]) for p in PARTS])
+            cap.append(rows)
+            contents.append(c.labels["content"])
+            pp = primary_part(c.labels)
+            donor_vp.append(pp)
+            if n % 500 == 0:
+                log(f"  {n}/{len(clips)} clips ({time.perf_counter() - t0:.0f} s)")
+        cap = np.array(cap, dtype=np.int64)
+        # composite global sentences: "<base caption> and <donor's arm phrase>", per
+        # (base caption, donor caption) drawn later: precompute a pool keyed by both ids
+        inv = {v: k for k, v in texts.items()}
+        bases = [i for i, c in enumerate(contents) if c in LOCOMOTION]
+        donors = [i for i, c in enumerate(contents) if c in ARM_DONORS]
+        comp = []
+        for _ in range(20000):
+            b, dn = bases[int(rng.integers(len(bases)))], donors[int(rng.integers(len(donors)))]
+            kb, kd = (int(x) for x in rng.integers(CAPTIONS_PER_CLIP, size=2))
+            pp = donor_vp[dn]
+            if pp not in ARMS:
+                continue
+            vp = inv[cap[dn, kd, 1 + PARTS.index(pp)]]
+            # only the arms the donor moves are pasted; an idle donor arm keeps the base's swing
+            moved = sum(1 << k for k, a in enumerate(ARMS)
+                        if inv[cap[dn, kd, 1 + PARTS.index(a)]] != IDLE[a])
+            comp.append((b, kb, dn, kd, tid(f"{inv[cap[b, kb, 0]]} and {vp}"), moved))
+        self.comp_text = np.array(comp, dtype=np.int64)
+        strings = sorted(texts, key=texts.get)
+        log(f"  encoding {len(strings)} distinct texts")
+        self.table = encode(strings).astype(np.float32)
+        self.lengths = np.array(lengths, dtype=np.int64)
+        self.starts = np.concatenate([[0], np.cumsum(self.lengths)[:-1]])
+        self.feats = np.concatenate(feats).astype(np.float32)
+        self.cap, self.contents = cap, contents
+        prep.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(prep, feats=self.feats, starts=self.starts, lengths=self.lengths, cap=cap,
+                 table=self.table, contents=np.array(contents), comp_text=self.comp_text)
+        log(f"prepared in {time.perf_counter() - t0:.0f} s -> {prep}")
+
+    def _stats(self):
+        """Per-channel mean/std of canonical windows (root and heading depend on the crop)."""
+        rng = np.random.default_rng(SEED + 1)
+        xs = [self.window(int(rng.integers(len(self.lengths))), rng)[0] for _ in range(2000)]
+        x = np.concatenate(xs)
+        mean, std = x.mean(0), x.std(0)
+        std = np.maximum(std, 1e-2)
+        mean[R.CONTACTS], std[R.CONTACTS] = 0.5, 0.5
+        return mean.astype(np.float32), std.astype(np.float32)
+
+    # -- one clip crop in its canonical frame
+    def clip(self, i):
+        s = self.starts[i]
+        return self.feats[s:s + self.lengths[i]]
+
+    def window(self, i, rng, n=None):
+        x = self.clip(i)
+        n = min(n or CONFIG["window"], len(x))
+        s = int(rng.integers(len(x) - n + 1))
+        return canonical(x[s:s + n].astype(np.float64)), n
+
+    def caption(self, i, rng):
+        return self.cap[i, int(rng.integers(CAPTIONS_PER_CLIP))]
+
+    # -- samples
+    def sample(self, rng, composites=True):
+        W = CONFIG["window"]
+        kinds = list(P_KIND)
+        p = np.array([P_KIND[k] for k in kinds])
+        if not composites:
+            p[kinds.index("composite")] = 0.0
+        kind = kinds[rng.choice(len(kinds), p=p / p.sum())]
+        x = np.zeros((W, R.FEATURES))
+        period = np.zeros(W, dtype=np.int64)
+        text = np.zeros((2, len(SLOTS)), dtype=np.int64)
+        periods = 1
+        if kind == "composite":
+            c = self.comp_text[int(rng.integers(len(self.comp_text)))]
+            b, kb, dn, kd, g, moved = (int(v) for v in c)
+            xb, n = self.window(b, rng)
+            donor = self.clip(dn)
+            reps = int(np.ceil(n / len(donor)))
+            s = int(rng.integers(len(donor)))
+            arms = np.concatenate([donor] * (reps + 1))[s:s + n]
+            row = self.cap[b, kb].copy()
+            drow = self.cap[dn, kd]
+            for k, a in enumerate(ARMS):
+                if moved >> k & 1:
+                    ch = R.PART_CHANNELS[a]
+                    xb[:, ch] = arms[:, ch]
+                    row[1 + PARTS.index(a)] = drow[1 + PARTS.index(a)]
+            row[0] = g
+            x[:n], text[0] = xb, row
+        elif kind == "sequence":
+            a = int(rng.integers(len(self.lengths)))
+            b = int(rng.integers(len(self.lengths)))
+            na = int(rng.integers(W // 4, 3 * W // 4))
+            xa, na = self.window(a, rng, na)
+            xb, nb = self.window(b, rng, W - na)
+            xb = join(xa, xb)
+            n = na + nb
+            x[:na], x[na:n] = xa, xb
+            period[na:] = 1
+            text[0], text[1] = self.caption(a, rng), self.caption(b, rng)
+            periods = 2
+        else:
+            i = int(rng.integers(len(self.lengths)))
+            xa, n = self.window(i, rng)
+            x[:n], text[0] = xa, self.caption(i, rng)
+        valid = np.zeros(W, dtype=np.float32)
+        valid[:n] = 1.0
+        period[n:] = period[n - 1]
+        mask = sample_mask(rng, n, W)
+        null = np.zeros((2, len(SLOTS)), dtype=np.float32)
+        u = rng.random()
+        if u < 0.10:
+            null[:] = 1.0                                     # unconditional
+        else:
+            null[:, 0] = rng.random(2) < 0.25                 # parts only
+            null[:, 1:] = rng.random((2, len(SLOTS) - 1)) < 0.15
+            if rng.random() < 0.15:
+                null[:, 1:] = 1.0                             # global text only
+        null[periods:] = 1.0
+        tperiod = np.repeat(np.arange(2), len(SLOTS))
+        if periods == 1:
+            tperiod[len(SLOTS):] = 5                          # never attended
+        return x, valid, period, text.reshape(-1), null.reshape(-1), tperiod, mask
+
+    def batch(self, rng, size, composites=True):
+        cols = list(zip(*[self.sample(rng, composites) for _ in range(size)]))
+        x, valid, period, text, null, tperiod, mask = (np.stack(c) for c in cols)
+        x = (x - self.mean) / self.std
+        return {"x0": torch.from_numpy(x.astype(np.float32)),
+                "valid": torch.from_numpy(valid),
+                "period": torch.from_numpy(period),
+                "text": torch.from_numpy(self.table[text]),
+                "text_null": torch.from_numpy(null),
+                "text_period": torch.from_numpy(tperiod),
+                "mask": torch.from_numpy(mask.astype(np.float32))}
+
+
+def canonical(x):
+    """A feature window moved so its first frame is at the origin facing -Y."""
+    return R.reframe(x, *R.frame_of(x))
+
+
+def join(xa, xb, blend=8):
+    """xb (canonical) placed to continue from xa's last frame, the first `blend` frames of xb
+    cross-faded from xa's last pose: an "A, then B" sample."""
+    y = R.unframe(xb, *R.frame_of(xa, -1))
+    k = min(blend, len(y))
+    w = ((np.arange(k) + 1) / (k + 1))[:, None]
+    keep = np.r_[2:R.FEATURES]                    # poses and height fade; x, y continue
+    y[:k, keep] = (1 - w) * xa[-1, keep] + w * y[:k, keep]
+    return y
+
+
+def sample_mask(rng, n, W):
+    """(W, F) known-value mask of one of the product's uses, inside the first n frames."""
+    m = np.zeros((W, R.FEATURES), dtype=bool)
+    u = rng.random()
+    if u < 0.35:
+        return m                                              # free generation
+    if u < 0.50:                                              # path (and facing)
+        m[:n, 0:2] = True
+        if rng.random() < 0.5:
+            m[:n, R.HEADING] = True
+        return m
+    if u < 0.70:                                              # regional edit
+        k = int(rng.integers(1, 4))
+        parts = rng.choice(len(PARTS), size=k, replace=False)
+        a = int(rng.integers(0, max(1, n - 10)))
+        b = int(rng.integers(a + 10, n + 1)) if a + 10 <= n else n
+        m[:n] = True
+        ch = R.part_mask([PARTS[p] for p in parts])
+        m[a:b, ch] = False
+        return m
+    if u < 0.82:                                              # keyframes
+        k = int(rng.integers(1, 6))
+        m[rng.choice(n, size=min(k, n), replace=False)] = True
+        return m
+    if u < 0.94:                                              # prefix (long motions), suffix
+        k = int(rng.integers(4, min(60, n - 1) + 1)) if n > 5 else 1
+        m[:k] = True
+        if rng.random() < 0.3:
+            m[n - int(rng.integers(1, 20)):n] = True
+        return m
+    m[[0, n - 1]] = True                                      # start and end poses
+    return m
+
+
+# ---- training ------------------------------------------------------------------------------
+def loss_fn(model, b, ab, rng_t):
+    x0, mask, valid = b["x0"], b["mask"], b["valid"]
+    B = x0.shape[0]
+    t = torch.from_numpy(rng_t.integers(0, len(ab), size=B))
+    a = torch.from_numpy(ab.astype(np.float32))[t][:, None, None]
+    noise = torch.randn(x0.shape, generator=None)
+    x_t = a.sqrt() * x0 + (1 - a).sqrt() * noise
+    pred = model(x_t, x0, mask, t.float() / len(ab), valid, b["period"], b["text"],
+                 b["text_null"], b["text_period"])
+    w = (1.0 - 0.9 * mask) * valid[..., None]
+    w = w * CHANNEL_WEIGHT
+    err = (pred - x0) ** 2
+    vel = ((pred[:, 1:] - pred[:, :-1]) - (x0[:, 1:] - x0[:, :-1])) ** 2
+    wv = w[:, 1:] * valid[:, :-1, None]
+    return (err * w).sum() / w.sum() + (vel * wv).sum() / wv.sum()
+
+
+CHANNEL_WEIGHT = torch.ones(R.FEATURES)
+CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
+
+
+def train(args):
+    torch.manual_seed(SEED)
+    torch.set_num_threads(args.threads)
+    work = Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    data = Data(args.cache, work)
+    cfg = dict(CONFIG)
+    model = Denoiser(cfg)
+    ema = Denoiser(cfg)
+    ema.load_state_dict(model.state_dict())
+    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=0.01)
+    ab = alpha_bar(cfg["diffusion_steps"])
+    ckpt = work / ("checkpoint" + ("-nocomp" if args.no_composites else "") + ".pt")
+    step, elapsed = 0, 0.0
+    if ckpt.is_file() and not args.fresh:
+        st = torch.load(ckpt, weights_only=False)
+        model.load_state_dict(st["model"])
+        ema.load_state_dict(st["ema"])
+        opt.load_state_dict(st["opt"])
+        step, elapsed = st["step"], st["elapsed"]
+        print(f"resumed from {ckpt} at step {step}", flush=True)
+    params = sum(p.numel() for p in model.parameters())
+    print(f"generator: {params / 1e6:.2f} M parameters, {args.steps} steps of {args.batch} "
+          f"windows x {cfg['window']} frames", flush=True)
+    t_last = time.perf_counter()
+    last_save = t_last
+    losses = []
+    snapshots = {int(v) for v in args.snapshots.split(",") if v.strip()}
+    stop = min(args.steps, args.stop_at or args.steps)
+    while step < stop:
+        # every step's randomness is a function of (seed, step): a resumed run continues alike
+        rng = np.random.default_rng([SEED, step])
+        torch.manual_seed(SEED * 100003 + step)
+        b = data.batch(rng, args.batch, composites=not args.no_composites)
+        lr = args.lr * min(1.0, (step + 1) / 500) * 0.5 * (1 + math.cos(math.pi * step / args.steps))
+        for g in opt.param_groups:
+            g["lr"] = lr
+        model.train()
+        loss = loss_fn(model, b, ab, rng)
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        with torch.no_grad():
+            decay = min(0.999, (1 + step) / (10 + step))
+            for pe, pm in zip(ema.parameters(), model.parameters()):
+                pe.mul_(decay).add_(pm.detach(), alpha=1 - decay)
+        losses.append(loss.item())
+        step += 1
+        now = time.perf_counter()
+        elapsed += now - t_last
+        t_last = now
+        if step % 50 == 0 or step == args.steps:
+            rate = elapsed / step
+            print(f"step {step}/{args.steps} loss {np.mean(losses[-50:]):.4f} lr {lr:.2e} "
+                  f"{elapsed / 60:.1f} min, ETA {(args.steps - step) * rate / 60:.1f} min",
+                  flush=True)
+        if now - last_save > 300 or step == stop:
+            torch.save({"model": model.state_dict(), "ema": ema.state_dict(),
+                        "opt": opt.state_dict(), "step": step, "elapsed": elapsed}, ckpt)
+            last_save = now
+        if step in snapshots:           # for ablations at equal steps and schedule
+            torch.save({"ema": ema.state_dict(), "step": step, "elapsed": elapsed},
+                       ckpt.with_name(f"{ckpt.stem}-{step}.pt"))
+    if step < args.steps:
+        print(f"stopped at step {step} (--stop-at); checkpoint {ckpt}", flush=True)
+        return
+    cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
+                "trained": {"steps": step, "batch": args.batch, "minutes": round(elapsed / 60, 1),
+                            "composites": not args.no_composites, "threads": args.threads,
+                            "parameters": params, "final_loss": float(np.mean(losses[-200:]))
+                            if losses else None}})
+    export(ema.eval(), cfg, Path(args.out), data)
+
+
+# ---- export --------------------------------------------------------------------------------
+INPUTS = ("x_t", "known", "mask", "t", "valid", "period", "text", "text_null", "text_period")
+
+
+def example_inputs(cfg, B=2, L=40, P=2, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    F_ = cfg["features"]
+    N = P * len(cfg["slots"])
+    mask = (torch.rand(B, L, F_, generator=g) < 0.3).float()
+    return (torch.randn(B, L, F_, generator=g), torch.randn(B, L, F_, generator=g), mask,
+            torch.rand(B, generator=g), torch.ones(B, L),
+            (torch.arange(L) >= L // 2).long()[None].repeat(B, 1),
+            F.normalize(torch.randn(B, N, cfg["text_dim"], generator=g), dim=-1),
+            (torch.rand(B, N, generator=g) < 0.2).float(),
+            torch.arange(N)[None].repeat(B, 1) // len(cfg["slots"]))
+
+
+def export(model, cfg, out, data=None):
+    """ONNX + config.json + reference outputs of the torch model (the test compares the ONNX
+    run with these, so no test needs torch)."""
+    out.mkdir(parents=True, exist_ok=True)
+    ex = example_inputs(cfg)
+    path = out / "generator.onnx"
+    dyn = {"x_t": {0: "B", 1: "L"}, "known": {0: "B", 1: "L"}, "mask": {0: "B", 1: "L"},
+           "t": {0: "B"}, "valid": {0: "B", 1: "L"}, "period": {0: "B", 1: "L"},
+           "text": {0: "B", 1: "N"}, "text_null": {0: "B", 1: "N"},
+           "text_period": {0: "B", 1: "N"}, "x0": {0: "B", 1: "L"}}
+    with torch.no_grad():
+        torch.onnx.export(model, ex, str(path), input_names=list(INPUTS), output_names=["x0"],
+                          dynamic_axes=dyn, opset_version=17, dynamo=False)
+        ref = model(*ex).numpy()
+    np.savez(out / "reference.npz", **{k: v.numpy() for k, v in zip(INPUTS, ex)}, x0=ref)
+    (out / "config.json").write_text(json.dumps(cfg, indent=1) + "\n")
+    print(f"exported {path} ({path.stat().st_size / 2**20:.1f} MiB)", flush=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m models.training.generator",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    ap.add_argument("--out", default=str(GENERATOR_DIR))
+    ap.add_argument("--work", default=str(Path(DEFAULT_CACHE) / "generator"),
+                    help="prepared data and checkpoints (outside the repository)")
+    ap.add_argument("--steps", type=int, default=6000)
+    ap.add_argument("--batch", type=int, default=48)
+    ap.add_argument("--lr", type=float, default=4e-4)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
+    ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
+    ap.add_argument("--stop-at", type=int, default=0, help="stop early at this step (ablations)")
+    ap.add_argument("--snapshots", default="1500", help="steps at which to keep EMA snapshots")
+    ap.add_argument("--checkpoint", default="", help="with --export-only: this file")
+    ap.add_argument("--export-only", action="store_true", help="export the checkpoint as it is")
+    args = ap.parse_args(argv)
+    if args.export_only:
+        return export_checkpoint(args)
+    train(args)
+    return 0
+
+
+def export_checkpoint(args):
+    work = Path(args.work)
+    data = Data(args.cache, work)
+    ckpt = args.checkpoint or work / ("checkpoint" + ("-nocomp" if args.no_composites else "")
+                                      + ".pt")
+    st = torch.load(ckpt, weights_only=False)
+    cfg = dict(CONFIG)
+    ema = Denoiser(cfg)
+    ema.load_state_dict(st["ema"])
+    cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
+                "trained": {"steps": st["step"], "batch": args.batch,
+                            "minutes": round(st["elapsed"] / 60, 1),
+                            "composites": not args.no_composites, "threads": args.threads,
+                            "parameters": sum(p.numel() for p in ema.parameters())}})
+    export(ema.eval(), cfg, Path(args.out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,291 @@
+"""The generator: ONNX vs torch, the Request API and CLI, exact constraints, determinism.
+
+Runs the shipped model (models/generator) through onnxruntime; no torch. Real clips come from
+the Bandai data (retargeted on the fly) where a real motion is the base.
+"""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, bandai_files
+from core import metrics as M
+from core import quat as Q
+from core.errors import MotionError
+from core.generate import Cancelled, Request, generate
+from core.generate import postprocess as P
+from core.generate import representation as R
+from core.generate.sampler import MODEL_DIR, Model, get_model
+from core.motion import load_npz, save_npz
+from core.skeleton import JOINT_INDEX, PART_INDICES
+
+
+@pytest.fixture(scope="module")
+def walk(data_dir):
+    from core.retarget import retarget_bvh
+    return retarget_bvh(bandai_files(2, "walk", "normal")[0], fps=30)
+
+
+def gen(progress=None, **kw):
+    kw.setdefault("seconds", 3.0)
+    return generate(Request(**kw), progress=progress)
+
+
+# ---- the network ----------------------------------------------------------------------------
+def test_onnx_matches_the_torch_model_it_was_exported_from():
+    z = np.load(MODEL_DIR / "reference.npz")
+    model = get_model()
+    feeds = {k: z[k] for k in ("x_t", "known", "mask", "t", "valid", "period", "text",
+                               "text_null", "text_period")}
+    out = model.run(feeds)
+    assert out.shape == z["x0"].shape
+    assert np.abs(out - z["x0"]).max() < 1e-3
+
+
+def test_config_is_the_source_of_rate_and_sizes():
+    cfg = json.loads((MODEL_DIR / "config.json").read_text())
+    assert cfg["fps"] == 20.0 and cfg["features"] == R.FEATURES
+    assert len(cfg["mean"]) == len(cfg["std"]) == R.FEATURES
+    assert (MODEL_DIR / "generator.onnx").stat().st_size < 40 * 2 ** 20
+
+
+def test_missing_or_corrupt_model_names_the_file(tmp_path):
+    with pytest.raises(MotionError, match="config.json.*make train"):
+        Model(tmp_path)
+    (tmp_path / "config.json").write_text((MODEL_DIR / "config.json").read_text())
+    (tmp_path / "generator.onnx").write_bytes(b"not a model")
+    with pytest.raises(MotionError, match="generator.onnx.*make train"):
+        Model(tmp_path)
+
+
+# ---- representation ---------------------------------------------------------------------------
+def test_features_round_trip_a_real_clip_exactly(walk):
+    x, (origin, yaw) = R.motion_to_features(walk)
+    assert x.shape == (walk.num_frames, R.FEATURES)
+    assert np.allclose(x[0, :2], 0) and np.allclose(x[0, 3:5], [0, 1])   # canonical start
+    back, _ = R.features_to_motion(x, walk.fps, origin, yaw, walk.offsets)
+    assert np.abs(back.positions() - walk.positions()).max() < 1e-9
+
+
+def test_part_channels_cover_every_channel_once():
+    seen = np.concatenate(list(R.PART_CHANNELS.values()))
+    assert sorted(seen.tolist()) == list(range(R.FEATURES))
+
+
+# ---- API ----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kw, message", [
+    ({"text": "  \x07 "}, "nothing to generate"),
+    ({"text": "walk", "parts": {"tail": "wags"}}, "unknown part 'tail'"),
+    ({"text": "walk", "seconds": 0}, "seconds"),
+    ({"text": "walk", "seconds": 61}, "seconds"),
+    ({"text": "walk", "fps": 0.5}, "fps"),
+    ({"text": "walk", "fps": 241}, "fps"),
+    ({"text": "walk", "steps": 0}, "steps"),
+    ({"text": "walk", "guidance": -1}, "guidance"),
+    ({"text": "walk", "guidance": float("nan")}, "guidance"),
+    ({"text": "walk", "trajectory": {"points": [[0, 0], [0, 0]]}}, "one place"),
+    ({"text": "walk", "trajectory": {"points": [[0, 0]]}}, "at least 2"),
+    ({"text": "walk", "trajectory": {"points": [[0, 0], [1, float("inf")]]}}, "not finite"),
+    ({"text": "walk", "variations": 0}, "variations"),
+])
+def test_bad_requests_are_one_clear_error(kw, message):
+    with pytest.raises(MotionError, match=message):
+        generate(Request(**kw))
+
+
+def test_bad_edit_and_keyframes(walk):
+    with pytest.raises(MotionError, match="outside the base"):
+        gen(text="wave", edit={"base": walk, "parts": ["left_arm"], "frames": (10, 10_000)})
+    with pytest.raises(MotionError, match="empty"):
+        gen(text="wave", edit={"base": walk, "parts": ["left_arm"], "frames": (40, 40)})
+    with pytest.raises(MotionError, match="unknown part"):
+        gen(text="wave", edit={"base": walk, "parts": ["wing"], "frames": (0, 10)})
+    keys = walk.slice(0, 2)
+    with pytest.raises(MotionError, match="increase"):
+        gen(text="walk", keyframes={"motion": keys, "frames": [30, 10]})
+    with pytest.raises(MotionError, match="0..89"):
+        gen(text="walk", keyframes={"motion": keys, "frames": [0, 90]})
+
+
+def test_same_request_same_bits_and_variations_differ():
+    a = gen(text="a person waves the right hand", seed=3, variations=2)
+    b = gen(text="a person waves the right hand", seed=3, variations=2)
+    for x, y in zip(a, b):
+        assert np.array_equal(x.rotations, y.rotations)
+        assert np.array_equal(x.root_translation, y.root_translation)
+    assert not np.allclose(a[0].rotations, a[1].rotations, atol=1e-3)
+    single = gen(text="a person waves the right hand", seed=4)[0]
+    assert np.array_equal(single.rotations, a[1].rotations)       # variation k = seed + k
+
+
+def test_length_rate_and_meta():
+    m = gen(text="a tired man walks forward, then waves", seconds=2.5, fps=24)[0]
+    assert m.num_frames == 60 and m.fps == 24
+    assert len(m.meta["periods"]) == 2 and m.meta["seed"] == 0
+    assert np.all(np.isfinite(m.rotations))
+    assert np.allclose(np.linalg.norm(m.rotations, axis=-1), 1.0)
+
+
+def test_given_part_text_overrides_the_decomposition():
+    m = gen(text="a person walks forward", parts={"left_arm": "raises the left hand"})[0]
+    assert m.meta["parts"]["left_arm"] == "raises the left hand"
+    assert m.meta["parts"]["left_leg"] == "walks forward"
+
+
+def test_progress_reports_and_cancels():
+    seen = []
+    gen(text="a person walks", progress=lambda f, msg: seen.append(f))
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen)
+    with pytest.raises(Cancelled):
+        gen(text="a person walks", progress=lambda f, msg: f < 0.3)
+
+
+# ---- exact constraints ------------------------------------------------------------------------
+@pytest.mark.parametrize("parts, frames", [(["left_arm"], (30, 90)),
+                                           (["left_arm", "right_arm", "head"], (0, 50)),
+                                           (["torso"], (60, 120)),
+                                           (["trajectory", "left_leg", "right_leg"], (20, 80))])
+def test_edit_keeps_everything_outside_bit_for_bit(walk, parts, frames):
+    base = walk.slice(0, 120)
+    out = gen(text="a person waves the left hand",
+              edit={"base": base, "parts": parts, "frames": frames})[0]
+    assert out.num_frames == base.num_frames and out.fps == base.fps
+    e = M.edit_metrics(base, out, parts, frames)
+    assert e["outside_mm"] == 0.0
+    if {"torso", "trajectory"} & set(parts):
+        # the pelvis quaternion carries both the heading (trajectory) and the tilt (torso):
+        # the part left alone is read back from a new quaternion, equal to machine precision
+        assert e["outside_deg"] < 1e-9
+    else:
+        assert e["outside_deg"] == 0.0
+    assert e["inside_deg"] > 1.0                                   # something did change
+    outside = np.ones(120, bool)
+    outside[frames[0]:frames[1]] = False
+    assert np.array_equal(out.rotations[outside], base.rotations[outside])
+
+
+def test_path_is_followed_exactly():
+    traj = {"points": [[0, 0], [0, -4], [3, -6]], "facing": "path"}
+    m = gen(text="a person walks", seconds=6.0, trajectory=traj)[0]
+    c = M.control_metrics(m, traj)
+    assert c["avg_err_m"] < 1e-9 and c["facing_err_max_deg"] < 1e-6
+
+
+def test_keyframes_are_hit_exactly(walk):
+    idx = [0, 45, 89]
+    keys = walk.slice(0, 3)
+    keys.rotations, keys.root_translation = walk.rotations[idx], walk.root_translation[idx]
+    m = gen(text="a person walks forward", keyframes={"motion": keys, "frames": idx})[0]
+    assert np.rad2deg(Q.angle_between(m.rotations[idx], keys.rotations)).max() < 1e-6
+    assert np.abs(m.root_translation[idx] - keys.root_translation).max() < 1e-9
+
+
+def test_loop_continues_into_the_first_frame():
+    m = gen(text="a person waves both hands", loop=True)[0]
+    deg, dz = P.loop_error(m)
+    assert deg < 1.0 and dz < 1e-3
+
+
+def test_long_motion_has_no_seam_between_windows():
+    m = gen(text="a person walks forward, then runs forward", seconds=24.0)[0]
+    assert m.num_frames == 720
+    pos = m.positions()
+    acc = np.linalg.norm(np.diff(pos, n=2, axis=0), axis=-1).max(axis=-1)   # per frame
+    # window seams at model frames 160, 280, ... (20 fps) -> output frames x 1.5
+    seams = [int(160 * 1.5), int(280 * 1.5)]
+    around = np.concatenate([acc[s - 3:s + 3] for s in seams])
+    assert around.max() < 4 * np.percentile(acc, 99)
+
+
+# ---- post-processing ----------------------------------------------------------------------------
+def test_planting_feet_locks_contacts_and_touches_only_legs(walk):
+    m = walk.slice(0, 90)
+    noisy = m.copy()
+    rng = np.random.default_rng(0)
+    for j in PART_INDICES["left_leg"] + PART_INDICES["right_leg"]:
+        noisy.rotations[:, j] = Q.mul(noisy.rotations[:, j],
+                                      Q.from_axis_angle(np.array([1.0, 0, 0]),
+                                                        0.08 * rng.standard_normal(90)))
+    contacts = m.foot_contacts()
+    fixed = P.plant_feet(noisy, contacts)
+    ankle = JOINT_INDEX["left_ankle"]
+    step = lambda x: np.linalg.norm(np.diff(x.positions()[:, ankle], axis=0), axis=-1)  # noqa
+    both = contacts[1:, 0] & contacts[:-1, 0]
+    assert step(fixed)[both].mean() < 0.5 * step(noisy)[both].mean()
+    legs = set(PART_INDICES["left_leg"] + PART_INDICES["right_leg"])
+    others = [j for j in range(22) if j not in legs]
+    assert np.array_equal(fixed.rotations[:, others], noisy.rotations[:, others])
+
+
+# ---- what the model knows -----------------------------------------------------------------------
+def test_left_means_the_characters_left():
+    m = gen(text="a person raises the left hand", seconds=4.0)[0]
+    pos = m.positions()
+    left, right = pos[:, JOINT_INDEX["left_wrist"], 2], pos[:, JOINT_INDEX["right_wrist"], 2]
+    assert left.max() > right.max() + 0.3
+
+
+def test_walk_moves_forward_and_standing_does_not():
+    walk = gen(text="a person walks forward", seconds=4.0)[0]
+    stand = gen(text="a person waves both hands", seconds=4.0)[0]
+    d = lambda m: np.linalg.norm(m.root_translation[-1, :2] - m.root_translation[0, :2])  # noqa
+    assert d(walk) > 2.0 and d(stand) < 1.0
+    # forward = the way the character faces (-Y at the start)
+    assert walk.root_translation[-1, 1] < walk.root_translation[0, 1] - 2.0
+
+
+# ---- command line -------------------------------------------------------------------------------
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "core", "generate", *args], cwd=ROOT,
+                          capture_output=True, text=True)
+
+
+def test_cli_writes_npz_bvh_and_variations(tmp_path):
+    r = run_cli("--text", "a person walks forward", "--seconds", "2", "--variations", "2",
+                "--out", str(tmp_path / "w.npz"), "--bvh", str(tmp_path / "w.bvh"))
+    assert r.returncode == 0, r.stderr
+    for i in range(2):
+        m = load_npz(tmp_path / f"w_{i}.npz")
+        assert m.num_frames == 60 and m.meta["seed"] == i
+        assert (tmp_path / f"w_{i}.bvh").read_text().startswith("HIERARCHY")
+
+
+def test_cli_edit_and_keyframes(tmp_path, walk):
+    base = tmp_path / "base.npz"
+    save_npz(walk.slice(0, 90), base)
+    r = run_cli("--text", "waves the left hand", "--edit", str(base), "--edit-parts",
+                "left_arm", "--edit-frames", "20:70", "--out", str(tmp_path / "e.npz"))
+    assert r.returncode == 0, r.stderr
+    written = np.load(tmp_path / "e.npz")["rotations"]       # as written, before any reading
+    b = load_npz(base)                                         # what the command read
+    assert np.array_equal(written[:20], b.rotations[:20])
+    assert np.array_equal(written[70:], b.rotations[70:])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--text", ""], "nothing to generate"),
+    (["--text", "walk", "--part", "wing=flaps"], "unknown part 'wing'"),
+    (["--text", "walk", "--seconds", "-1"], "seconds"),
+    (["--text", "walk", "--fps", "500"], "fps"),
+    (["--text", "walk", "--steps", "1000"], "steps"),
+    (["--text", "walk", "--trajectory", "missing.json"], "missing.json"),
+    (["--text", "walk", "--edit", "missing.npz", "--edit-parts", "left_arm"], "missing.npz"),
+    (["--text", "walk", "--edit-parts", "left_arm"], "need --edit"),
+])
+def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, args, message):
+    out = tmp_path / "out.npz"
+    r = run_cli(*args, "--out", str(out))
+    assert r.returncode == 2
+    assert r.stderr.startswith("error:") and message in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_cli_bad_base_file_is_refused(tmp_path):
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, hello=np.zeros(3))
+    r = run_cli("--text", "wave", "--edit", str(bad), "--edit-parts", "left_arm", "--out",
+                str(tmp_path / "o.npz"))
+    assert r.returncode == 2 and "bad.npz" in r.stderr
