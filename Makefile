@@ -7,7 +7,7 @@ DATA ?= ../shared/datasets/bandai-namco-research-motion
 CACHE ?= $(HOME)/.cache/text2motion
 BIN := $(VENV)/bin/python
 
-.PHONY: setup setup-train test demo extension dataset evaluators bench clean
+.PHONY: setup setup-train test demo extension dataset evaluators train bench clean
 
 setup: $(VENV)/.stamp $(VENV50)/.stamp
 
@@ -44,6 +44,11 @@ dataset: setup
 # Evaluators are trained on real clips only (torch, training env) and exported to ONNX.
 evaluators: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.evaluators --cache $(CACHE)
+
+# The shipped generator (models/generator): about 90 min on 2 cores, progress and ETA on the
+# terminal; rerun to resume from its checkpoint (in $(CACHE)/generator, outside the repository).
+train: setup-train dataset
+	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and any generator; writes BENCHMARKS.md + JSON.
 bench: dataset

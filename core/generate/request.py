@@ -107,12 +107,17 @@ def _number(v, name, lo, hi, integer=False, low_open=False):
     return int(f) if integer else f
 
 
+def _motion_of(value, keys, motion_key, what):
+    """The Motion under `motion_key` of a dict that must have `keys`."""
+    if not isinstance(value, dict) or not set(keys) <= set(value):
+        raise MotionError(f"{what} needs " + ", ".join(f"'{k}'" for k in keys))
+    if not isinstance(value[motion_key], Motion):
+        raise MotionError(f"{what} '{motion_key}' must be a motion (a contract .npz)")
+    return value[motion_key]
+
+
 def _edit(edit):
-    if not isinstance(edit, dict) or not {"base", "parts", "frames"} <= set(edit):
-        raise MotionError("edit needs 'base' (a Motion), 'parts' and 'frames' (start, stop)")
-    base = edit["base"]
-    if not isinstance(base, Motion):
-        raise MotionError("edit base must be a motion (a contract .npz)")
+    base = _motion_of(edit, ("base", "parts", "frames"), "base", "edit")
     parts = edit["parts"]
     if isinstance(parts, str):
         parts = [p.strip() for p in parts.split(",") if p.strip()]
@@ -136,11 +141,7 @@ def _edit(edit):
 
 
 def _keyframes(keys, frames):
-    if not isinstance(keys, dict) or not {"motion", "frames"} <= set(keys):
-        raise MotionError("keyframes need 'motion' (the poses) and 'frames'")
-    motion = keys["motion"]
-    if not isinstance(motion, Motion):
-        raise MotionError("keyframe poses must be a motion (a contract .npz)")
+    motion = _motion_of(keys, ("motion", "frames"), "motion", "keyframes")
     raw = keys["frames"]
     if isinstance(raw, str):
         raw = [v for v in raw.split(",") if v.strip()]
