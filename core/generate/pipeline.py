@@ -22,6 +22,8 @@ from .request import Request
 from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
+# a loop ties everything but the ground position (the root keeps its travel) and contacts
+LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
 
 def generate(request, progress=None, model=None, init=None, strength=0.6):
@@ -164,11 +166,20 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
             kn[k] = R.reframe(kn[k], o, y)
         cond = compose.window_conditioning(vec, null, frame_period, a, b)
         span = ((5 + 90 * w / len(starts)) / 100, (5 + 90 * (w + 1) / len(starts)) / 100)
+        tie = None
+        if req.loop and b == L:             # the last pose is the first (then close_loop)
+            if a == 0:
+                tie = (0, b - a - 1, LOOP_CHANNELS)
+            else:
+                first = np.stack([R.reframe(x[k, :1], o, y)[0] for k, (o, y) in
+                                  enumerate(frames)])
+                kn[:, -1, LOOP_CHANNELS] = first[:, LOOP_CHANNELS]
+                mk[:, -1, LOOP_CHANNELS] = True
         init = None
         if x_init is not None:
             init = np.stack([R.reframe(x_init[a:b], o, y) for o, y in frames])
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
-                          guidance=req.guidance, init=init,
+                          guidance=req.guidance, init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
                           progress=progress, progress_span=span)
         for k, (o, y) in enumerate(frames):

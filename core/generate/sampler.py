@@ -74,11 +74,13 @@ class Model:
         return self.session.run(None, feeds)[0]
 
     def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
-               strength=1.0, progress=None, progress_span=(0.0, 1.0)):
+               strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
-        known (K, L, F) or (L, F) raw values where mask (same shape) is True. init (L, F) or (K, L, F): a motion
-        to start from (SDEdit) at noise level `strength` (1 = pure noise)."""
+        known (K, L, F) or (L, F) raw values where mask (same shape) is True. init (L, F) or
+        (K, L, F): a motion to start from (SDEdit) at noise level `strength` (1 = pure noise).
+        tie (src, dst, channels): frame dst is known to equal frame src on those channels,
+        whatever src becomes (a loop: the last pose is the first), updated every step."""
         K = len(seeds)
         known = np.broadcast_to(known, (K,) + known.shape[-2:])
         mask = np.broadcast_to(mask, (K,) + mask.shape[-2:])
@@ -122,6 +124,11 @@ class Model:
             xin = np.concatenate([x, x]) if guided else x
             out = self.run({"x_t": xin, "t": np.full(rows, t / T, np.float32), **feeds})
             x0 = out[K:] + guidance * (out[:K] - out[K:]) if guided else out
+            if tie is not None:
+                src, dst, ch = tie
+                kn[:, dst, ch] = x0[:, src, ch]
+                m[:, dst, ch] = 1.0
+                feeds["known"], feeds["mask"] = twice(kn), twice(m)
             x0 = np.where(m > 0, kn, x0)
             if i + 1 < len(times):
                 a, a_next = ab[t], ab[times[i + 1]]
