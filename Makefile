@@ -50,9 +50,11 @@ evaluators: setup-train dataset
 train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
 
-# Scores real data, the retrieval baseline and any generator; writes BENCHMARKS.md + JSON.
+# Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
+# the retrieval-initialised variant, 4 and 20 steps); writes BENCHMARKS.md + JSON.
+GENERATORS := diffusion retrieval_init diffusion_steps4 diffusion_steps20
 bench: dataset
-	$(BIN) -m core bench --cache $(CACHE)
+	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))
 
 clean:
 	rm -rf dist out .pytest_cache

@@ -1,6 +1,9 @@
 """Speed of the core stages on this machine (median of repeated runs; no asserts).
 
-    .venv/bin/python tools/speed.py [--data DIR]
+    .venv/bin/python tools/speed.py [--data DIR] [--generator-only]
+
+The generator rows time whole `core.generate.generate` calls in process (distinct texts, so no
+text-encoder cache hit; the model is loaded before timing) and the whole CLI process.
 """
 import argparse
 import statistics
@@ -30,7 +33,34 @@ def timed(fn, repeat=20):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(DEFAULT_DATA))
+    ap.add_argument("--generator-only", action="store_true", help="only the generator rows")
     args = ap.parse_args(argv)
+    rows = generator_rows()
+    if not args.generator_only:
+        rows += core_rows(args)
+    print("| stage | ms |\n|---|---|")
+    for name, sec in rows:
+        print(f"| {name} | {sec * 1000:.2f} |")
+
+
+def generator_rows():
+    from core.bench import cli_seconds
+    from core.generate import Request, generate
+    from core.generate.sampler import get_model
+    get_model()
+    generate(Request(text="warm up", seconds=2.0))
+    count = iter(range(10 ** 6))
+
+    def run(**kw):
+        return lambda: generate(Request(text=f"a person walks forward {next(count)}", **kw))
+    return [("generate 10 s at 30 fps (quality, 10 steps)", timed(run(seconds=10.0), 5)),
+            ("generate 10 s at 30 fps (draft, 4 steps)", timed(run(seconds=10.0, preset="draft"), 5)),
+            ("generate 6 s, 4 variations in one call", timed(run(seconds=6.0, variations=4), 5)),
+            ("generate 60 s (10 windows)", timed(run(seconds=60.0), 1)),
+            ("CLI whole process, 10 s (python -m core generate)", cli_seconds())]
+
+
+def core_rows(args):
     rows = []
     m = rest_motion(300, fps=30.0)
     m.rotations = Q.normalize(np.random.default_rng(0).normal(size=(300, 22, 4)))
@@ -53,9 +83,7 @@ def main(argv=None):
         from core.retarget import retarget_bvh
         rows.append((f"read BVH {clip.name}", timed(lambda: read_bvh(clip), 5)))
         rows.append((f"retarget {clip.name} (read included)", timed(lambda: retarget_bvh(clip), 5)))
-    print("| stage | ms |\n|---|---|")
-    for name, sec in rows:
-        print(f"| {name} | {sec * 1000:.2f} |")
+    return rows
 
 
 if __name__ == "__main__":
