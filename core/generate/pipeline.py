@@ -22,6 +22,7 @@ from .request import Request
 from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
+TRAJECTORY_GUIDANCE = 1.0
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
@@ -179,12 +180,21 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         if x_init is not None:
             init = np.stack([R.reframe(x_init[a:b], o, y) for o, y in frames])
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
-                          guidance=req.guidance, init=init, tie=tie,
+                          guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
                           progress=progress, progress_span=span)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
+
+
+def guidance_per_channel(g):
+    """The guidance scale per feature channel: the ground position takes at most TRAJECTORY_
+    GUIDANCE, because guidance extrapolates absolute positions (a walk guided at 2.5 travels
+    1.6 m/s, the data's walks 1.2), while poses keep the full scale."""
+    out = np.full(R.FEATURES, float(g))
+    out[0:2] = min(float(g), TRAJECTORY_GUIDANCE)
+    return out
 
 
 def _finish(x, req, n_out, fps_m, origin, yaw, path):

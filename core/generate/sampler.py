@@ -77,7 +77,8 @@ class Model:
                strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
-        known (K, L, F) or (L, F) raw values where mask (same shape) is True. init (L, F) or
+        guidance: one scale, or one per channel (F,). known (K, L, F) or (L, F) raw values
+        where mask (same shape) is True. init (L, F) or
         (K, L, F): a motion to start from (SDEdit) at noise level `strength` (1 = pure noise).
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
         whatever src becomes (a loop: the last pose is the first), updated every step."""
@@ -94,7 +95,8 @@ class Model:
         valid = np.zeros(Lp, np.float32)
         valid[:L] = 1.0
         period = np.concatenate([cond.period, np.full(pad, cond.period[-1])]).astype(np.int64)
-        guided = guidance != 1.0
+        guidance = np.broadcast_to(np.asarray(guidance, np.float32), (R.FEATURES,))
+        guided = bool(np.any(guidance != 1.0))
         rows = 2 * K if guided else K
         null = np.repeat(cond.text_null[None].astype(np.float32), rows, 0)
         if guided:
