@@ -30,7 +30,8 @@ LONG = ("a person walks forward, then waves the right hand, then runs forward, t
 LOOPS = ("a person waves both hands", "a person walks forward", "a person runs in place")
 VARIATIONS = (("a person walks forward", {"locomotion": "walk"}),
               ("a person waves the right hand", {"right_arm": "wave"}))
-KEY_FRAMES = (0, 60, 119)          # output frames (30 fps) of the three keyed poses
+KEY_FRAMES = (0, 60, 119)          # output frames (at KEY_FPS) of the three keyed poses
+KEY_FPS = 30.0
 
 
 def tasks(test_clips):
@@ -43,7 +44,7 @@ def tasks(test_clips):
     for content in ("walk", "wave-both-hands"):
         clip = next(c for c in test_clips if c.labels["content"] == content
                     and not c.labels["mirrored"])
-        m = clip.motion.resample(30.0)
+        m = clip.motion.resample(KEY_FPS)
         idx = [min(f, m.num_frames - 1) for f in KEY_FRAMES]
         poses = m.slice(0, len(idx))
         poses.root_translation = m.root_translation[idx].copy()
@@ -86,6 +87,12 @@ def _accel(pos, fps):
 def keyframe_metrics(motion, keys):
     from . import quat as Q
     poses, frames = keys["motion"], keys["frames"]
+    if abs(motion.fps - KEY_FPS) > 1e-9 or motion.num_frames <= frames[-1]:
+        # a generator that ignores the request's rate (the retrieval baseline's 20 fps clips)
+        motion = motion.resample(KEY_FPS)
+        if motion.num_frames <= frames[-1]:
+            from .generate.retrieval import loop_to_length
+            motion = loop_to_length(motion, frames[-1] + 1)
     deg = np.rad2deg(Q.angle_between(motion.rotations[frames], poses.rotations)).max()
     mm = 1000 * np.linalg.norm(motion.root_translation[frames] - poses.root_translation,
                                axis=-1).max()
