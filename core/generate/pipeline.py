@@ -202,7 +202,7 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path):
     base = req.edit["base"] if req.edit is not None else None
     offsets = base.offsets if base is not None else None
     kw = {} if offsets is None else {"offsets": offsets}
-    m, contacts = R.features_to_motion(x, fps_m, (*origin, 0.0), yaw, **kw)
+    m, contacts = R.features_to_motion(P.smooth_features(x), fps_m, (*origin, 0.0), yaw, **kw)
     out = resample(m, req.fps)
     idx = np.minimum(np.round(np.arange(out.num_frames) * fps_m / req.fps).astype(int),
                      len(contacts) - 1)

@@ -10,11 +10,29 @@ import numpy as np
 
 from .. import quat as Q
 from ..skeleton import JOINT_INDEX, PART_INDICES
-from .representation import split_pelvis
+from .representation import CONTACTS, split_pelvis
 
 BLEND_SECONDS = 0.25          # seam blend inside an edited range
+# Temporal Gaussian on the sampled features (model frames). The network's samples carry
+# broadband frame-to-frame noise (jerk 15-20x the data's); sigma 2 frames at 20 fps (0.1 s)
+# brings it to ~1.6x and keeps 92 % of a wave's amplitude (measured, BENCHMARKS.md).
+SMOOTH_SIGMA = 2.0
 LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", (0, 1)),
         "right_leg": ("right_hip", "right_knee", "right_ankle", (2, 3))}
+
+
+def smooth_features(x, sigma=SMOOTH_SIGMA):
+    """Features (T, F) low-passed along time (edges held), contacts left as they are."""
+    r = int(np.ceil(3 * sigma))
+    if sigma <= 0 or len(x) < 2:
+        return x
+    w = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    w /= w.sum()
+    n = CONTACTS.start
+    pad = np.pad(x[:, :n], ((r, r), (0, 0)), mode="edge")
+    out = x.copy()
+    out[:, :n] = sum(w[i] * pad[i:i + len(x)] for i in range(2 * r + 1))
+    return out
 
 
 def _ramp(n, start, stop, blend):
