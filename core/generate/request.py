@@ -21,10 +21,6 @@ from ..trajectory import parse_trajectory
 
 MAX_SECONDS = 60.0
 PRESETS = {"draft": {"steps": 4, "guidance": 2.5}, "quality": {"steps": 10, "guidance": 2.5}}
-# An edit sees almost every channel known, and the known context outweighs the text: at 2.5 a
-# regenerated left arm "waves the left hand" read as idle, at 8 as waving (measured on a real
-# walk, BENCHMARKS.md). Known channels are written back every step, so they cannot drift.
-EDIT_GUIDANCE = 8.0
 MAX_STEPS = 100
 MAX_GUIDANCE = 10.0
 MAX_VARIATIONS = 16
@@ -65,9 +61,7 @@ class Request:
         if self.preset not in PRESETS:
             raise MotionError(f"unknown preset '{self.preset}' (one of: {', '.join(PRESETS)})")
         steps = PRESETS[self.preset]["steps"] if self.steps is None else self.steps
-        guidance = self.guidance
-        if guidance is None:
-            guidance = EDIT_GUIDANCE if self.edit is not None else PRESETS[self.preset]["guidance"]
+        guidance = PRESETS[self.preset]["guidance"] if self.guidance is None else self.guidance
         steps = _number(steps, "steps", 1, MAX_STEPS, integer=True)
         guidance = _number(guidance, "guidance", 0.0, MAX_GUIDANCE)
         fps = _number(self.fps, "fps", 1, 240)
