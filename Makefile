@@ -45,7 +45,7 @@ dataset: setup
 evaluators: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.evaluators --cache $(CACHE)
 
-# The shipped generator (models/generator): about 90 min on 2 cores, progress and ETA on the
+# The shipped generator (models/generator): about 75 min on 2 cores, progress and ETA on the
 # terminal; rerun to resume from its checkpoint (in $(CACHE)/generator, outside the repository).
 train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
