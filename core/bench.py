@@ -455,7 +455,8 @@ def cli_run(args):
     rows = [real_row(ev, test, tasks, captions, reference)]
     print(f"  {rows[-1]['name']}: done", flush=True)
     gens = [] if args.no_baseline else [(Retrieval.name, Retrieval(train))]
-    gens += [(spec, load_generator(spec)) for spec in args.generator]
+    gens += [(getattr(g, "name", spec), g) for spec, g in
+             ((spec, load_generator(spec)) for spec in args.generator)]
     from . import bench_timeline
     timeline = bench_timeline.tasks(test)
     for name, gen in gens:

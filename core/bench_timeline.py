@@ -80,10 +80,6 @@ def _periods_frames(text, n):
     return frame_periods([{"weight": p["weight"]} for p in periods], n), len(periods)
 
 
-def _accel(pos, fps):
-    return np.linalg.norm(np.diff(pos, n=2, axis=0), axis=-1) * fps ** 2
-
-
 def keyframe_metrics(motion, keys):
     from . import quat as Q
     poses, frames = keys["motion"], keys["frames"]
@@ -96,7 +92,7 @@ def keyframe_metrics(motion, keys):
     deg = np.rad2deg(Q.angle_between(motion.rotations[frames], poses.rotations)).max()
     mm = 1000 * np.linalg.norm(motion.root_translation[frames] - poses.root_translation,
                                axis=-1).max()
-    acc = _accel(motion.positions(), motion.fps)            # frames 1..T-2
+    acc = M.acceleration(motion.positions(), motion.fps)            # frames 1..T-2
     around = [f - 1 for k in frames for f in (k - 1, k, k + 1) if 1 <= f <= motion.num_frames - 2]
     ratio = float(acc[around].mean() / max(acc.mean(), 1e-9))
     return {"key_deg": float(deg), "key_mm": float(mm), "key_accel_ratio": ratio}
@@ -109,9 +105,9 @@ def loop_metrics(motion):
     pos = pos - np.concatenate([motion.root_translation[:, None, :2],
                                 np.zeros((motion.num_frames, 1, 1))], -1)
     wrap = np.concatenate([pos[-2:], pos[:1]])
-    acc = _accel(pos, motion.fps).mean()
+    acc = M.acceleration(pos, motion.fps).mean()
     return {"loop_deg": deg,
-            "loop_accel_ratio": float(_accel(wrap, motion.fps).mean() / max(acc, 1e-9))}
+            "loop_accel_ratio": float(M.acceleration(wrap, motion.fps).mean() / max(acc, 1e-9))}
 
 
 def score(ev, generate, tasks_):

@@ -218,9 +218,9 @@ def rotation_change_deg(a, b):
 
 
 def _split_pelvis(q):
-    """Pelvis world rotation = yaw about +Z (trajectory part) * tilt/roll (torso part)."""
-    yaw_q = Q.from_yaw(Q.yaw(q))
-    return yaw_q, Q.mul(Q.conj(yaw_q), q)
+    """(yaw quaternion, tilt quaternion) of pelvis rotations (core.quat.split_pelvis)."""
+    a, tilt = Q.split_pelvis(q)
+    return Q.from_yaw(a), tilt
 
 
 def edit_masks(parts, frames, num_frames):
@@ -289,8 +289,8 @@ def edit_metrics(base, edited, parts, frames):
     traj_edit = in_range & ("trajectory" in parts)
     out_mm = np.concatenate([dist[~moved], root_d[~traj_edit]])
 
-    acc_e = _acceleration(pe, base.fps)
-    acc_b = _acceleration(pb, base.fps)
+    acc_e = acceleration(pe, base.fps)
+    acc_b = acceleration(pb, base.fps)
     joints = moved.any(axis=0)
     seams = [f for s in (start, stop) if 0 < s < T for f in (s - 1, s) if 1 <= f <= T - 2]
     base_acc = float(acc_b[:, joints].mean()) if acc_b.size else 0.0
@@ -315,7 +315,7 @@ def edit_metrics(base, edited, parts, frames):
     }
 
 
-def _acceleration(pos, fps):
+def acceleration(pos, fps):
     """(T-2, 22) acceleration magnitudes (m/s^2) at frames 1..T-2."""
     return np.linalg.norm(np.diff(pos, n=2, axis=0), axis=-1) * fps ** 2
 

@@ -153,3 +153,10 @@ def yaw(q):
 def from_yaw(angle_rad):
     a = np.asarray(angle_rad, dtype=np.float64)
     return from_axis_angle(np.broadcast_to(np.array([0.0, 0.0, 1.0]), a.shape + (3,)), a)
+
+
+def split_pelvis(q):
+    """Pelvis world rotation = yaw about +Z (the trajectory part) * tilt/roll (the torso part):
+    (yaw angle in radians, tilt quaternion)."""
+    a = yaw(q)
+    return a, mul(conj(from_yaw(a)), q)

@@ -38,6 +38,7 @@ def diffusion(task, seed=0):
 
 
 diffusion.cli = True            # the bench also times `python -m core generate` for it
+diffusion.name = "generator (shipped: 10 steps)"
 
 
 def diffusion_steps4(task, seed=0):
@@ -46,6 +47,10 @@ def diffusion_steps4(task, seed=0):
 
 def diffusion_steps20(task, seed=0):
     return _run(task, seed, steps=20)
+
+
+diffusion_steps4.name = "generator, 4 steps (draft)"
+diffusion_steps20.name = "generator, 20 steps"
 
 
 _bank = {}
@@ -62,3 +67,6 @@ def retrieval_init(task, seed=0):
                                             "train"))
     init = _bank["retrieval"](dict(task, variations=1), seed)
     return _run(task, seed, init=init)
+
+
+retrieval_init.name = "generator, retrieval-initialised"

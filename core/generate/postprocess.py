@@ -114,6 +114,11 @@ def hit_keyframes(motion, poses, frames):
     return out
 
 
+def _continuation(rot):
+    """The rotations one frame after the last, continuing the last frame's step."""
+    return Q.mul(rot[-1], Q.mul(Q.conj(rot[-2]), rot[-1]))
+
+
 def close_loop(motion):
     """Make the last frame continue into the first: the pose one step after the last
     (extrapolated) becomes the first pose, the difference spread linearly over the clip.
@@ -123,8 +128,7 @@ def close_loop(motion):
     if T < 3:
         return out
     rot = out.rotations
-    nxt = Q.mul(rot[-1], Q.mul(Q.conj(rot[-2]), rot[-1]))
-    r = Q.mul(Q.conj(nxt), rot[0])
+    r = Q.mul(Q.conj(_continuation(rot)), rot[0])
     w = np.arange(T) / (T - 1)
     ident = np.broadcast_to(np.array([1.0, 0, 0, 0]), r.shape)
     out.rotations = Q.mul(rot, Q.slerp(ident[None], r[None], w[:, None]))
@@ -138,8 +142,7 @@ def loop_error(motion):
     """(largest joint angle in degrees, root height error in m) between the first frame and
     the continuation of the last one: 0 for a perfect loop."""
     rot = motion.rotations
-    nxt = Q.mul(rot[-1], Q.mul(Q.conj(rot[-2]), rot[-1]))
-    ang = np.rad2deg(Q.angle_between(nxt, rot[0]))
+    ang = np.rad2deg(Q.angle_between(_continuation(rot), rot[0]))
     z = motion.root_translation[:, 2]
     return float(ang.max()), float(abs(z[0] - (2 * z[-1] - z[-2])))
 

@@ -82,10 +82,7 @@ def sixd_to_quat(d):
     return Q.normalize(Q.from_matrix(np.stack([x, y, z], axis=-1)))
 
 
-def split_pelvis(q):
-    """Pelvis world rotation = yaw about +Z (trajectory) * tilt/roll (torso): (yaw, tilt)."""
-    yaw = Q.yaw(q)
-    return yaw, Q.mul(Q.conj(Q.from_yaw(yaw)), q)
+split_pelvis = Q.split_pelvis
 
 
 # ---- canonical frame ----------------------------------------------------------------------
