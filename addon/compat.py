@@ -82,3 +82,16 @@ def assign_action(obj, action):
         slot = _slot(action, obj, create=False)
         if slot is not None:
             ad.action_slot = slot
+
+
+def push_to_nla(obj, action, start):
+    """A new NLA track on `obj` with one strip playing `action` from frame `start`."""
+    ad = obj.animation_data or obj.animation_data_create()
+    track = ad.nla_tracks.new()
+    track.name = action.name
+    strip = track.strips.new(action.name, int(start), action)
+    if hasattr(strip, "action_slot") and strip.action_slot is None:
+        slot = _slot(action, obj, create=False)
+        if slot is not None:
+            strip.action_slot = slot
+    return strip

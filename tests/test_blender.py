@@ -71,7 +71,7 @@ def extension_zip(tmp_path_factory):
     assert len(zips) == 1
     import zipfile
     names = zipfile.ZipFile(zips[0]).namelist()
-    assert "blender_manifest.toml" in names and "addon/operators.py" in names
+    assert "blender_manifest.toml" in names and "addon/operators/io.py" in names
     assert "core/motion.py" in names
     shipped_by_mistake = [n for n in names
                           if n.startswith(("tests/", "tools/", ".venv")) or "__pycache__" in n]

@@ -7,10 +7,10 @@ import bpy
 from bpy.props import FloatProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
-from ..core.errors import MotionError
-from ..core.motion import load_npz
-from . import action_io
-from .armature import create_armature, find_smpl_armature, smpl_bone_map
+from ...core.errors import MotionError
+from ...core.motion import load_npz
+from .. import action_io
+from ..armature import create_armature, find_smpl_armature, smpl_bone_map
 
 
 class MOTION_OT_create_armature(bpy.types.Operator):
@@ -27,6 +27,7 @@ class MOTION_OT_create_armature(bpy.types.Operator):
             self.report({'ERROR'}, "create_armature: name must not be empty")
             return {'CANCELLED'}
         obj = create_armature(context, self.name, self.height)
+        context.scene.motion.armature = obj
         self.report({'INFO'}, f"created armature '{obj.name}'")
         return {'FINISHED'}
 

@@ -147,10 +147,10 @@ _lock = threading.Lock()
 _models = {}
 
 
-def get_model(model_dir=MODEL_DIR):
-    """Loaded once per process (per folder) and reused."""
-    key = str(Path(model_dir).resolve())
+def get_model(model_dir=MODEL_DIR, threads=THREADS):
+    """Loaded once per process (per folder and thread count) and reused."""
+    key = (str(Path(model_dir).resolve()), int(threads))
     with _lock:
         if key not in _models:
-            _models[key] = Model(model_dir)
+            _models[key] = Model(model_dir, threads)
         return _models[key]

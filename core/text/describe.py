@@ -553,15 +553,21 @@ def cli_run(args):
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
+    print(f"{args.input}: {motion.num_frames} frames, {motion.seconds:.2f} s; "
+          + "\n".join(description_lines(out)))
+    return 0
+
+
+def description_lines(out):
+    """A `describe` result as lines of text: the facts, then each part per section (the CLI
+    and the add-on's Describe show the same)."""
     f = out["facts"]
-    print(f"{args.input}: {motion.num_frames} frames, {motion.seconds:.2f} s; travelled "
-          f"{f['distance']:.2f} m, turned {f['turn_degrees']:+.0f} degrees (+ = left), waves "
-          f"left {f['left_waves']} right {f['right_waves']}")
+    lines = [f"travelled {f['distance']:.2f} m, turned {f['turn_degrees']:+.0f} degrees "
+             f"(+ = left), waves left {f['left_waves']} right {f['right_waves']}"]
     sections = [("whole motion", out["parts"])]
     if len(out["periods"]) > 1:
         sections += [(f"{p['start']:.2f}-{p['end']:.2f} s", p["parts"]) for p in out["periods"]]
     for title, parts in sections:
-        print(f"{title}:")
-        for part in PARTS:
-            print(f"  {part:<11} {parts[part]}")
-    return 0
+        lines.append(f"{title}:")
+        lines += [f"  {part:<11} {parts[part]}" for part in PARTS]
+    return lines
