@@ -22,9 +22,10 @@ import os
 import numpy as np
 
 from . import quat as Q
-from .bvh import UNITS, bvh_world, read_bvh, rest_positions, up_rotation
+from .bvh import UNITS, Bvh, bvh_world, read_bvh, rest_positions, up_rotation
 from .errors import MotionError
 from .motion import Motion, save_npz
+from .rigmap import TIP_SUFFIX, auto_map
 from .skeleton import JOINT_INDEX, JOINTS, NUM_JOINTS, PARENTS, REST_OFFSETS, TOES, children
 from .skeleton import rest_positions as skeleton_rest_positions
 
@@ -111,8 +112,9 @@ BANDAI_CALIBRATION = {   # joint: K (w, x, y, z)
 }
 PRESET_CALIBRATION = {"bandai": BANDAI_CALIBRATION}
 # A source whose zero-rotation pose has every limb within this angle (degrees) of the SMPL
-# T-pose is calibrated from that pose (Mixamo, CMU, our own BVH): K = the rest orientation.
-TPOSE_TOLERANCE = 30.0
+# T-pose is calibrated from that pose (Mixamo, CMU, our own BVH; A-poses, 45 degrees): K =
+# the rest orientation, turned by each bone's rest direction onto the T-pose's.
+TPOSE_TOLERANCE = 60.0
 
 # ---- mapping ----------------------------------------------------------------------------
 def _bare(name):
@@ -129,21 +131,48 @@ def _resolve(names, wanted):
 
 
 def _interpolable(mapping):
-    """SMPL joints that may be missing: a mapped parent and exactly one mapped child chain."""
+    """SMPL joints that may be missing: a chain segment with one child leading down to a
+    mapped joint (spine1/2, neck, collars), or a toe (extrapolated along the foot)."""
     ok = set()
-    for j in JOINTS:
-        if mapping.get(j) is None:
-            ch = children(JOINT_INDEX[j])
-            p = PARENTS[JOINT_INDEX[j]]
-            if p >= 0 and mapping.get(JOINTS[p]) and len(ch) == 1 and mapping.get(JOINTS[ch[0]]):
-                ok.add(j)
+    for j in reversed(range(1, NUM_JOINTS)):        # children are decided before parents
+        if mapping.get(JOINTS[j]) is None:
+            ch = children(j)
+            if (not ch and j in TOES and mapping.get(JOINTS[PARENTS[j]]) is not None) or (
+                    len(ch) == 1 and (mapping.get(JOINTS[ch[0]]) is not None or (
+                        JOINTS[ch[0]] in ok and children(ch[0])))):
+                ok.add(JOINTS[j])
     return ok
 
 
-def resolve_mapping(bvh, mapping=None):
-    """(preset name or 'custom', {smpl joint: source index or None (interpolated)})."""
-    if mapping is None:
-        return detect_preset(bvh)
+def with_tips(bvh):
+    """The Bvh with each End Site as a channel-less joint named NAME + TIP_SUFFIX (a toe-less
+    rig's foot tip stands in for the toe). Idempotent."""
+    if any(n.endswith(TIP_SUFFIX) for n in bvh.names) or not bvh.end_sites:
+        return bvh
+    ends = sorted(bvh.end_sites)
+    return Bvh(list(bvh.names) + [bvh.names[j] + TIP_SUFFIX for j in ends],
+               np.concatenate([bvh.parents, np.array(ends, dtype=np.int64)]),
+               np.concatenate([bvh.offsets, np.array([bvh.end_sites[j] for j in ends])]),
+               list(bvh.channels) + [()] * len(ends), bvh.frames, bvh.frame_time, {},
+               bvh.path)
+
+
+def _project_rest(bvh, up="auto"):
+    """Rest joint positions in the project frame (Z up), file units."""
+    return Q.rotate(up_rotation(bvh, up), rest_positions(bvh))
+
+
+def resolve_mapping(bvh, mapping=None, up="auto", rest=None):
+    """(preset name, 'auto' or 'custom', {smpl joint: source index or None (interpolated)}).
+    mapping None or 'auto': a preset whose names all match, else the automatic mapping.
+    bvh: a Bvh (End Sites become tip joints) or any value with .names, .parents, .path and
+    `rest` given (rest positions, Z up)."""
+    if isinstance(bvh, Bvh):
+        bvh = with_tips(bvh)
+    if rest is None:
+        rest = _project_rest(bvh, up)
+    if mapping is None or mapping == "auto":
+        return detect_preset(bvh, rest)
     name = "custom"
     if isinstance(mapping, str):
         if mapping in PRESETS:
@@ -151,8 +180,8 @@ def resolve_mapping(bvh, mapping=None):
         elif mapping.endswith(".json") or os.path.exists(mapping):
             name, mapping = os.path.basename(mapping), _load_map(mapping)
         else:
-            raise MotionError(f"unknown mapping '{mapping}' (a preset: {', '.join(PRESETS)}, "
-                              f"or a JSON file)")
+            raise MotionError(f"unknown mapping '{mapping}' (auto, a preset: "
+                              f"{', '.join(PRESETS)}, or a JSON file)")
     if not isinstance(mapping, dict):
         raise MotionError(f"{bvh.path}: mapping must be a preset name, a dict or a JSON path")
     unknown = sorted(set(mapping) - set(JOINTS))
@@ -160,9 +189,15 @@ def resolve_mapping(bvh, mapping=None):
         raise MotionError(f"mapping names joints that are not SMPL joints: {', '.join(unknown)}")
     idx = {j: (None if mapping.get(j) is None else _resolve(bvh.names, mapping[j]))
            for j in JOINTS}
+    return name, _checked(bvh, idx, rest, name, mapping)
+
+
+def _checked(bvh, idx, rest, name, mapping=None):
+    """idx with zero-length joints turned into interpolated ones; MotionError naming the SMPL
+    joints that are neither mapped nor interpolable."""
+    mapping = mapping or {}
     # A mapped joint at its mapped parent's place (CMU's zero-length Neck and LeftShoulder)
     # gives its bone no direction: interpolate it instead when its one child is mapped.
-    rest = rest_positions(bvh)
     for j in JOINTS[1:]:
         p, kids = JOINTS[PARENTS[JOINT_INDEX[j]]], children(JOINT_INDEX[j])
         if idx[j] is not None and idx[p] is not None and len(kids) == 1 and \
@@ -175,7 +210,7 @@ def resolve_mapping(bvh, mapping=None):
         what = ", ".join(f"{j} ({mapping[j]!r} not found)" if mapping.get(j) else j
                          for j in missing)
         raise MotionError(f"{bvh.path}: cannot map SMPL joints with mapping '{name}': {what}")
-    return name, idx
+    return idx
 
 
 def _load_map(path):
@@ -191,17 +226,19 @@ def _load_map(path):
     return m
 
 
-def detect_preset(bvh):
-    """The first preset whose joints are all in the file, else an error naming what's missing."""
-    best = None
+def detect_preset(bvh, rest):
+    """The first preset whose joints are all in the file, else the automatic mapping."""
     for name in _DETECT_ORDER:
-        try:
-            return resolve_mapping(bvh, name)
-        except MotionError as e:
-            n_found = sum(_resolve(bvh.names, v) is not None for v in PRESETS[name].values() if v)
-            if best is None or n_found > best[0]:
-                best = (n_found, e)
-    raise MotionError(f"{best[1]} (no preset matches: pass --map PRESET or a JSON map)")
+        if all(_resolve(bvh.names, v) is not None for v in PRESETS[name].values() if v):
+            try:
+                return resolve_mapping(bvh, name, rest=rest)
+            except MotionError:
+                pass
+    try:
+        idx, _ = auto_map(bvh.names, bvh.parents, rest)
+    except MotionError as e:
+        raise MotionError(f"{bvh.path}: {e}") from None
+    return "auto", _checked(bvh, idx, rest, "auto")
 
 
 # ---- rotations from directions ----------------------------------------------------------
@@ -290,8 +327,19 @@ def smpl_world_rotations(pos, orient, rest=REST_OFFSETS, calib=None):
 
 
 # ---- retargeting ------------------------------------------------------------------------
-def _on_smpl(pos, rot, idx):
-    """Source joints (..., J, 3) picked onto the SMPL joints, missing ones interpolated."""
+def _down_to_mapped(j, idx):
+    """The single-child chain below SMPL joint j down to its first mapped joint."""
+    chain = [j]
+    while idx[JOINTS[chain[-1]]] is None or chain[-1] == j:
+        chain.append(children(chain[-1])[0])
+    return chain
+
+
+def _on_smpl(pos, rot, idx, rest=None):
+    """Source joints (..., J, 3) and orientations picked onto the SMPL joints. Missing chain
+    joints lie on the line from their parent to the next mapped joint at SMPL length ratios,
+    orientations slerped; a missing toe is the SMPL foot vector turned with the ankle
+    (rest: (rest positions, rest orientations) of the source, needed then)."""
     out = np.zeros(pos.shape[:-2] + (NUM_JOINTS, 3))
     qs = None if rot is None else np.zeros(rot.shape[:-2] + (NUM_JOINTS, 4))
     for j, name in enumerate(JOINTS):
@@ -299,38 +347,94 @@ def _on_smpl(pos, rot, idx):
             out[..., j, :] = pos[..., idx[name], :]
             if rot is not None:
                 qs[..., j, :] = rot[..., idx[name], :]
+    leaves = []
     for j, name in enumerate(JOINTS):          # parents come first in SMPL order
         if idx[name] is None:
-            p, c = PARENTS[j], children(j)[0]
-            f = np.linalg.norm(REST_OFFSETS[j]) / (np.linalg.norm(REST_OFFSETS[j]) +
-                                                   np.linalg.norm(REST_OFFSETS[c]))
-            out[..., j, :] = (1 - f) * out[..., p, :] + f * out[..., c, :]
+            if not children(j):
+                leaves.append(j)
+                continue
+            p, chain = PARENTS[j], _down_to_mapped(j, idx)
+            lengths = np.linalg.norm(REST_OFFSETS[chain], axis=-1)
+            f = lengths[0] / lengths.sum()
+            d = chain[-1]
+            out[..., j, :] = (1 - f) * out[..., p, :] + f * out[..., d, :]
             if rot is not None:
-                qs[..., j, :] = Q.slerp(qs[..., p, :], qs[..., c, :], f)
+                qs[..., j, :] = Q.slerp(qs[..., p, :], qs[..., d, :], f)
+    for j in leaves:
+        if rest is None or rot is None:
+            raise MotionError(f"{JOINTS[j]} has no source joint to follow")
+        p = PARENTS[j]
+        r_pos, r_rot = _on_smpl(rest[0][None], rest[1][None], {**idx, JOINTS[j]: idx[
+            JOINTS[p]]})
+        v = _facing(r_pos[0]) @ REST_OFFSETS[j] * _rest_leg(r_pos[0]) / _rest_leg(
+            skeleton_rest_positions())
+        turn = Q.mul(qs[..., p, :], Q.conj(np.broadcast_to(r_rot[0, p], qs[..., p, :].shape)))
+        out[..., j, :] = out[..., p, :] + Q.rotate(turn, np.broadcast_to(v, out[..., p, :].shape))
+        qs[..., j, :] = qs[..., p, :]
     return out, qs
 
 
-def choose_calibration(bvh, preset, idx, up="auto"):
-    """(calibration {joint: K} or None, how): the preset's stored one, the source's rest pose
-    when it is a T-pose like SMPL's, else None (calibrate on the clip itself)."""
+def _rest_leg(rest):
+    i = JOINT_INDEX
+    return float(np.linalg.norm(rest[i["left_knee"]] - rest[i["left_hip"]]) +
+                 np.linalg.norm(rest[i["left_ankle"]] - rest[i["left_knee"]]))
+
+
+def _facing(rest):
+    """Rotation matrix turning the SMPL rest frame to the source rest's heading (Z up)."""
+    i = JOINT_INDEX
+    left = rest[i["left_hip"]] - rest[i["right_hip"]]
+    a = np.arctan2(left[1], left[0])
+    return Q.to_matrix(Q.from_yaw(a))
+
+
+def choose_calibration(rest_pos, rest_rot, preset, idx):
+    """(calibration {joint: K} or None, how): the preset's stored one; else, when the source's
+    rest pose is a T- or A-pose, K from it: world = o * conj(o_rest) * A, A the shortest turn
+    of each SMPL T-pose bone onto the source's rest bone ('rest'); else None (calibrate on
+    the clip itself). rest_pos, rest_rot: the source's rest joints (J, 3) / (J, 4), Z up."""
     if preset in PRESET_CALIBRATION:
         return {k: np.array(v) for k, v in PRESET_CALIBRATION[preset].items()}, "preset"
-    c = up_rotation(bvh, up)
-    rest, _ = _on_smpl(Q.rotate(c, rest_positions(bvh)), None, idx)
+    rest, rrot = _on_smpl(rest_pos[None], rest_rot[None], idx, (rest_pos, rest_rot))
+    rest, rrot = rest[0], rrot[0]
     smpl = skeleton_rest_positions()
     bones = LIMB_BONES + (("spine1", "neck"),)
     i = JOINT_INDEX
     worst = max(np.degrees(Q.angle_between(Q.IDENTITY, Q.between(
         rest[i[b]] - rest[i[a]], smpl[i[b]] - smpl[i[a]]))) for a, b in bones)
-    if worst < TPOSE_TOLERANCE:
-        return {name: Q.conj(c) for name in JOINTS}, "rest"
-    return None, "clip"
+    if worst >= TPOSE_TOLERANCE:
+        return None, "clip"
+    align = np.tile(Q.IDENTITY, (NUM_JOINTS, 1))
+    for j in range(NUM_JOINTS):
+        ch = children(j)
+        if JOINTS[j] in _FROM_POSITIONS:
+            continue
+        if ch:
+            align[j] = Q.between(smpl[ch[0]] - smpl[j], rest[ch[0]] - rest[j])
+        else:                                   # leaves keep their rest pose to the parent
+            align[j] = align[PARENTS[j]]
+    return {name: Q.mul(Q.conj(rrot[j]), align[j]) for j, name in enumerate(JOINTS)}, "rest"
 
 
 def source_joints(bvh, idx, unit="auto", up="auto"):
     """Source world positions (T, 22, 3) and orientations (T, 22, 4) on the SMPL joints,
-    interpolating the missing ones between their parent and child."""
-    return _on_smpl(*bvh_world(bvh, unit=unit, up=up), idx)
+    interpolating the missing ones (see _on_smpl)."""
+    bvh = with_tips(bvh)
+    pos, rot = bvh_world(bvh, unit=unit, up=up)
+    return _on_smpl(pos, rot, idx, _bvh_rest(bvh, up, pos))
+
+
+def _bvh_rest(bvh, up, pos):
+    """Rest positions and orientations of a BVH in the project frame, in the units of `pos`
+    (the posed joints of bvh_world)."""
+    c = up_rotation(bvh, up)
+    raw = Q.rotate(c, rest_positions(bvh))
+    # bvh_world's unit: compare one rest bone length with its posed length
+    lengths = np.linalg.norm(bvh.offsets[1:], axis=-1)
+    k = int(np.argmax(lengths)) + 1
+    posed = np.linalg.norm(pos[0, k] - pos[0, bvh.parents[k]])
+    scale = posed / lengths[k - 1] if lengths[k - 1] > 0 else 1.0
+    return raw * scale, np.tile(c, (len(bvh.names), 1))
 
 
 def leg_length(pos):
@@ -373,31 +477,44 @@ def _ground_offset(src, pos, contact_height=CONTACT_HEIGHT):
 
 
 def retarget(bvh, mapping=None, fps=None, unit="auto", up="auto"):
-    """SMPL Motion of a parsed Bvh. mapping: preset name, dict, JSON path or None (detect)."""
-    name, idx = resolve_mapping(bvh, mapping)
-    pos, orient = source_joints(bvh, idx, unit, up)
-    length = np.linalg.norm(pos[:, 1:] - pos[:, PARENTS[1:]], axis=-1)
+    """SMPL Motion of a parsed Bvh. mapping: 'auto' / None (a matching preset, else the
+    automatic mapping), a preset name, a dict or a JSON path."""
+    bvh = with_tips(bvh)
+    name, idx = resolve_mapping(bvh, mapping, up)
+    pos, orient = bvh_world(bvh, unit=unit, up=up)
+    rest = _bvh_rest(bvh, up, pos)
+    meta = {"source_file": os.path.basename(bvh.path), "mapping": name}
+    return retarget_joints(pos, orient, rest, idx, name, bvh.fps, fps, meta, bvh.path)
+
+
+def retarget_joints(pos, orient, rest, idx, preset, src_fps, fps=None, meta=None, path="<rig>"):
+    """SMPL Motion from any source's world joints: pos (T, J, 3) metres and orientations
+    (T, J, 4), Z up; rest = (rest positions (J, 3), rest orientations (J, 4)) of the same
+    joints; idx {smpl joint: source index or None} (resolve_mapping). The add-on passes a
+    Blender armature's evaluated pose here."""
+    src, orient = _on_smpl(pos, orient, idx, rest)
+    length = np.linalg.norm(src[:, 1:] - src[:, PARENTS[1:]], axis=-1)
     if np.any(length < 1e-6):                  # a bone with no direction cannot be followed
         t, j = np.argwhere(length < 1e-6)[0]
-        raise MotionError(f"{bvh.path}: frame {t}: source joints for {JOINTS[PARENTS[j + 1]]} "
+        raise MotionError(f"{path}: frame {t}: source joints for {JOINTS[PARENTS[j + 1]]} "
                           f"and {JOINTS[j + 1]} are at the same place; map other joints")
-    rest = REST_OFFSETS
-    calib, how = choose_calibration(bvh, name, idx, up)
-    g, _ = smpl_world_rotations(pos, orient, rest, calib)
+    offsets = REST_OFFSETS
+    calib, how = choose_calibration(rest[0], rest[1], preset, idx)
+    g, _ = smpl_world_rotations(src, orient, offsets, calib)
     local = np.empty_like(g)
     local[:, 0] = g[:, 0]
     local[:, 1:] = Q.mul(Q.conj(g[:, PARENTS[1:]]), g[:, 1:])
     local = Q.make_continuous(Q.normalize(local), axis=0)
     # Root: the SMPL hip centre follows the source's, scaled by the leg-length ratio.
     i = JOINT_INDEX
-    scale = leg_scale(pos)
+    scale = leg_scale(src)
     hips = [i["left_hip"], i["right_hip"]]
-    root = scale * pos[:, hips].mean(axis=1) - Q.rotate(local[:, 0], np.broadcast_to(
-        rest[hips].mean(axis=0), (bvh.num_frames, 3)))
-    meta = {"source_file": os.path.basename(bvh.path), "mapping": name, "calibration": how}
-    motion = Motion(_clean_fps(bvh.fps), root, local, rest.copy(), meta)
+    root = scale * src[:, hips].mean(axis=1) - Q.rotate(local[:, 0], np.broadcast_to(
+        offsets[hips].mean(axis=0), (len(src), 3)))
+    meta = dict(meta or {}, calibration=how)
+    motion = Motion(_clean_fps(src_fps), root, local, offsets.copy(), meta)
     # compare toes in SMPL metres: the source's unit guess then does not matter
-    motion.root_translation[:, 2] += _ground_offset(scale * pos, motion.positions())
+    motion.root_translation[:, 2] += _ground_offset(scale * src, motion.positions())
     if fps is not None:
         motion = motion.resample(fps)
     return motion
@@ -419,6 +536,7 @@ def quality(bvh, motion, mapping=None, contact_height=CONTACT_HEIGHT):
     penetration_m: how far SMPL toes go below z = 0 beyond the source's; bone_len_mm: largest
     change of an SMPL bone length over the clip; flips: consecutive local quaternions with
     dot < 0; max_step_deg: largest frame-to-frame change of a local rotation."""
+    bvh = with_tips(bvh)
     _, idx = resolve_mapping(bvh, mapping)
     src, _ = source_joints(bvh, idx)
     pos = motion.positions()

@@ -103,8 +103,10 @@ def test_json_and_dict_maps(tmp_path):
     assert a.meta["mapping"] == "map.json" and b.meta["mapping"] == "custom"
     np.testing.assert_allclose(a.positions(), m.positions(), atol=1e-4)
     np.testing.assert_array_equal(a.rotations, b.rotations)
-    with pytest.raises(MotionError, match="cannot map SMPL joints.*spine2"):
-        R.retarget_bvh(path)                          # no preset knows these names
+    # No preset knows these names: the automatic mapping finds every joint by structure.
+    auto = R.retarget_bvh(path)
+    assert auto.meta["mapping"] == "auto"
+    np.testing.assert_array_equal(auto.rotations, a.rotations)
 
 
 def test_unmapped_joints_are_listed(tmp_path):
