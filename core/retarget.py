@@ -205,7 +205,10 @@ def _checked(bvh, idx, rest, name, mapping=None):
                 np.linalg.norm(rest[idx[j]] - rest[idx[p]]) < 1e-6:
             idx[j] = None
     present = {j: (bvh.names[i] if i is not None else None) for j, i in idx.items()}
-    missing = [j for j in JOINTS if idx[j] is None and j not in _interpolable(present)]
+    # A name the map gives but the rig lacks is a mistake, never silently interpolated.
+    missing = [j for j in JOINTS if idx[j] is None and (
+        j not in _interpolable(present) or (mapping.get(j) and _resolve(
+            bvh.names, mapping[j]) is None))]
     if missing:
         what = ", ".join(f"{j} ({mapping[j]!r} not found)" if mapping.get(j) else j
                          for j in missing)
@@ -360,12 +363,13 @@ def _on_smpl(pos, rot, idx, rest=None):
             out[..., j, :] = (1 - f) * out[..., p, :] + f * out[..., d, :]
             if rot is not None:
                 qs[..., j, :] = Q.slerp(qs[..., p, :], qs[..., d, :], f)
+    if leaves and (rest is None or rot is None):
+        raise MotionError(f"{JOINTS[leaves[0]]} has no source joint to follow")
+    if leaves:                                 # the rest pose, a toe at its ankle's place
+        r_pos, r_rot = _on_smpl(rest[0][None], rest[1][None], {
+            **idx, **{JOINTS[j]: idx[JOINTS[PARENTS[j]]] for j in leaves}})
     for j in leaves:
-        if rest is None or rot is None:
-            raise MotionError(f"{JOINTS[j]} has no source joint to follow")
         p = PARENTS[j]
-        r_pos, r_rot = _on_smpl(rest[0][None], rest[1][None], {**idx, JOINTS[j]: idx[
-            JOINTS[p]]})
         v = _facing(r_pos[0]) @ REST_OFFSETS[j] * _rest_leg(r_pos[0]) / _rest_leg(
             skeleton_rest_positions())
         turn = Q.mul(qs[..., p, :], Q.conj(np.broadcast_to(r_rot[0, p], qs[..., p, :].shape)))

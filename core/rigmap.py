@@ -214,13 +214,22 @@ def auto_map(names, parents, rest):
     z = rest[:, 2]
     height = float(z[cand].max() - z[cand].min())
     floor = float(z[cand].min())
-    # Feet: the lowest joint, then the lowest joint on another chain meeting it high above.
-    order = sorted(cand, key=lambda j: (z[j], j))
-    f1, f2 = order[0], None
-    for c in order[1:]:
-        m = tree.lca(f1, c)
-        if m is not None and m not in (f1, c) and z[m] > floor + 0.3 * height:
-            f2 = c
+    # Feet: the lowest chain end, then the lowest end of another chain meeting it high above.
+    ends = [j for j in cand if not any(ok[c] for c in tree.kids[j])]
+    order = sorted(ends, key=lambda j: (z[j], j))
+
+    def unbranched(top, end):                    # a leg carries nothing but itself
+        return all(sum(ok[c] for c in tree.kids[j]) <= 1 for j in tree.path(top, end)[:-1])
+
+    f1 = f2 = None
+    for a, f in enumerate(order):
+        for c in order[a + 1:]:
+            m = tree.lca(f, c)
+            if m is not None and m not in (f, c) and z[m] > floor + 0.3 * height and \
+                    unbranched(m, f) and unbranched(m, c):
+                f1, f2 = f, c
+                break
+        if f2 is not None:
             break
     if f2 is None:
         _refuse(found, ["two leg chains descending from a pelvis (no second foot on a "
@@ -241,7 +250,7 @@ def auto_map(names, parents, rest):
         head = None
     if head is None or z[head] < z[pelvis] + 0.15 * height:
         found["legs"] = f"{_describe(names, legs[0])} | {_describe(names, legs[1])}"
-        _refuse(found, ["a spine and head above the pelvis"])
+        _refuse(found, ["a spine and head above the pelvis, outside the legs"])
     spine = tree.path(pelvis, head)
     up = rest[head] - rest[pelvis]
     if up[2] < np.linalg.norm(up[:2]):

@@ -37,6 +37,8 @@ def _rig(motion, names, cm=False, drop=()):
     for name in drop:
         k = b.names.index(name)
         kids = np.nonzero(b.parents == k)[0]
+        if not len(kids):                  # a dropped leaf leaves its place as an End Site
+            b.end_sites = {**b.end_sites, int(b.parents[k]): b.offsets[k].copy()}
         offsets = b.offsets.copy()
         offsets[kids] += offsets[k]
         parents = b.parents.copy()
@@ -52,6 +54,7 @@ def _rig(motion, names, cm=False, drop=()):
     b.names = [names[n] for n in b.names]
     if cm:
         b.offsets = b.offsets * 100
+        b.end_sites = {j: v * 100 for j, v in b.end_sites.items()}
         b.frames = b.frames.copy()
         b.frames[:, :3] *= 100
     return b
