@@ -1,0 +1,99 @@
+"""The bpy stages of a job (imported only by a process that renders): body, render, encode,
+contact sheet, and the Blender-format files, through the add-on's own modules (addon/preview.py,
+addon/body.py, addon/action_io.py).
+
+The add-on's modules are imported as the package `text2motion` (they import `..core`), but
+without running addon/__init__.py: that registers the UI, which a headless render needs not.
+"""
+import importlib
+import sys
+import time
+import types
+
+from ..paths import REPO_ROOT
+
+SHEET_FRAMES, SHEET_COLUMNS = 6, 3      # the contact sheet: 6 frames, 3 a row
+
+
+def addon_module(name):
+    """text2motion.addon.NAME, loaded from this repository without registering the add-on."""
+    for pkg, folder in (("text2motion", REPO_ROOT), ("text2motion.addon", REPO_ROOT / "addon")):
+        if pkg not in sys.modules:
+            module = types.ModuleType(pkg)
+            module.__path__ = [str(folder)]
+            sys.modules[pkg] = module
+    return importlib.import_module(f"text2motion.addon.{name}")
+
+
+def note(job, seed):
+    """What the preview burns in: the prompt (or the part texts) and the seed."""
+    text = job["prompt"].strip() or "; ".join(f"{k}: {v}" for k, v in job["parts"].items())
+    return f'"{text}"  seed {seed}'
+
+
+def preview_take(job, motion, stem, staging, stages, report):
+    """Scene, renders and files of one take (one variation) into `staging`."""
+    import bpy
+    preview = addon_module("preview")
+    outputs = set(job["outputs"])
+
+    def timed(name, fn):
+        t = time.perf_counter()
+        out = fn()
+        stages[name] = stages.get(name, 0.0) + time.perf_counter() - t
+        return out
+
+    report("body", 0.0)
+
+    def scene():
+        preview.new_scene()
+        preview.character(motion)
+        preview.stage(motion, camera=job["camera"], trajectory=_trajectory(job))
+    timed("body", scene)
+    if outputs & {"mp4", "png"}:
+        preview.setup_render(job["resolution"], motion.fps,
+                             note(job, motion.meta.get("seed", job["seed"])))
+    if "mp4" in outputs:
+        total = motion.num_frames
+
+        def on_frame(scene_, *_):
+            report("render", min(1.0, scene_.frame_current / total))
+        bpy.app.handlers.render_post.append(on_frame)
+        try:
+            timed("render", lambda: preview.render_mp4(staging / f"{stem}.mp4"))
+        finally:
+            bpy.app.handlers.render_post.remove(on_frame)
+    if "png" in outputs:
+        report("sheet", 0.0)
+        frames = staging / f"frames_{stem}"
+        frames.mkdir()
+
+        def sheet():
+            pngs = preview.render_stills(frames, preview.sheet_frames(
+                SHEET_FRAMES, 1, motion.num_frames))
+            preview.contact_sheet(pngs, staging / f"{stem}.png", columns=SHEET_COLUMNS)
+        timed("sheet", sheet)
+    if outputs & {"blend", "fbx", "glb"}:
+        report("export", 0.0)
+        timed("export", lambda: _exports(preview, outputs, staging, stem))
+    report("done", 1.0)
+
+
+def _trajectory(job):
+    """The path to draw: the job's trajectory (inline or its file), else none."""
+    if isinstance(job["trajectory"], dict):
+        return job["trajectory"]
+    if isinstance(job["trajectory"], str):
+        from ..trajectory import load_trajectory
+        from .jobs import job_paths
+        return load_trajectory(job_paths(job)["trajectory"])
+    return None
+
+
+def _exports(preview, outputs, staging, stem):
+    if "blend" in outputs:
+        preview.save_blend(staging / f"{stem}.blend")
+    if "fbx" in outputs:
+        preview.export_fbx(staging / f"{stem}.fbx")
+    if "glb" in outputs:
+        preview.export_glb(staging / f"{stem}.glb")
