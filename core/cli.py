@@ -19,6 +19,7 @@ COMMANDS = {
     "describe": (".text.describe", "describe a motion .npz in words, per part and period"),
     "dataset": (".dataset", "build or inspect the training-set cache (build, stats)"),
     "metrics": (".metrics", "physical (and with --trajectory, path) metrics of motion .npz files"),
+    "batch": (".batch.cli", "jobs file -> motions, MP4 previews, contact sheets, a gallery"),
     "bench": (".bench", "score real data, the retrieval baseline and generators (BENCHMARKS.md)"),
 }
 

@@ -5,7 +5,9 @@ addon/body.py, addon/action_io.py).
 The add-on's modules are imported as the package `text2motion` (they import `..core`), but
 without running addon/__init__.py: that registers the UI, which a headless render needs not.
 """
+import contextlib
 import importlib
+import os
 import sys
 import time
 import types
@@ -31,8 +33,30 @@ def note(job, seed):
     return f'"{text}"  seed {seed}'
 
 
+@contextlib.contextmanager
+def quiet():
+    """Blender's C code prints a line per rendered frame on stdout: send it to /dev/null (the
+    batch's own progress is on stderr)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
 def preview_take(job, motion, stem, staging, stages, report):
     """Scene, renders and files of one take (one variation) into `staging`."""
+    with quiet():
+        _preview_take(job, motion, stem, staging, stages, report)
+
+
+def _preview_take(job, motion, stem, staging, stages, report):
     import bpy
     preview = addon_module("preview")
     outputs = set(job["outputs"])

@@ -1,0 +1,59 @@
+"""`python -m core batch`: a jobs file (JSON or CSV) to motions, previews and a gallery.
+
+    python -m core batch JOBS.json|JOBS.csv --out DIR [--force] [--workers N]
+        [--scheduler ADDRESS]
+
+Per job, in DIR/NAME/: NAME.npz, NAME.bvh, NAME.mp4 (Workbench, a camera following the pelvis,
+a ground grid, prompt and seed burned in), NAME.png (contact sheet), NAME.blend / .fbx / .glb
+when asked, and job.json (the job's hash: an unchanged job is skipped on the next run). DIR/
+report.json and DIR/index.html list every job. Exit status: 0 all done or skipped, 1 some jobs
+failed (each with its reason), 2 the jobs file is bad (nothing runs), 130 interrupted.
+"""
+import sys
+from pathlib import Path
+
+from ..errors import MotionError
+
+
+def cli_arguments(parser):
+    parser.description = __doc__.split("\n\n")[0]
+    parser.add_argument("jobs", help="jobs file (.json: a list of jobs or {\"defaults\": {...}, "
+                                     "\"jobs\": [...]}; .csv: one job a row)")
+    parser.add_argument("--out", required=True, help="output folder (one subfolder per job)")
+    parser.add_argument("--force", action="store_true", help="redo jobs that are already done")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="local worker processes (one bpy each; default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on this Dask scheduler (tcp://HOST:8786) instead")
+
+
+def cli_run(args):
+    from .jobs import load_jobs
+    from .progress import Progress
+    from .runner import run_batch
+    if args.workers < 1:
+        raise MotionError(f"--workers must be >= 1, got {args.workers}")
+    jobs = [job for job, _ in load_jobs(args.jobs)]          # the whole file, before any work
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise MotionError(f"--out {out}: not a folder")
+    progress = Progress(len(jobs))
+    where = f"scheduler {args.scheduler}" if args.scheduler else \
+        f"{args.workers} worker{'s' * (args.workers > 1)}"
+    print(f"batch: {len(jobs)} jobs from {args.jobs} into {out} ({where})", file=sys.stderr)
+    try:
+        results = run_batch(jobs, out, workers=args.workers, scheduler=args.scheduler,
+                            force=args.force, progress=progress, jobs_file=args.jobs)
+    except KeyboardInterrupt:
+        progress.close()
+        print(f"interrupted: {progress.summary()}; run the same command again to finish the "
+              "rest", file=sys.stderr)
+        return 130
+    progress.close()
+    print(f"batch: {progress.summary()}", file=sys.stderr)
+    for r in results:
+        if r["status"] == "failed":
+            print(f"  failed: {r['name']}: {r['reason']}", file=sys.stderr)
+    print(f"gallery: {(out / 'index.html').resolve()}")
+    print(f"report:  {(out / 'report.json').resolve()}")
+    return 1 if any(r["status"] == "failed" for r in results) else 0

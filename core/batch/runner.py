@@ -1,0 +1,118 @@
+"""Run a validated list of jobs: in this process, in N local worker processes, or on a Dask
+cluster; collect every result, keep DIR/report.json and DIR/index.html current.
+
+    results = run_batch(jobs, out_dir, workers=1, scheduler=None, force=False, progress=None)
+
+Local workers are spawned processes (one bpy each: bpy is not thread-safe and keeps global
+state); their progress comes back through a queue. On Dask each job is one task run by
+core.batch.worker.run_job on a worker that has the project installed, writing to `out_dir`
+(a folder every render node can reach, e.g. a shared mount).
+"""
+import os
+import queue as queue_mod
+import time
+from pathlib import Path
+
+from .report import write_report
+from .worker import run_job
+
+_QUEUE = None        # a local worker's progress queue (set by _init)
+
+
+def run_batch(jobs, out_dir, workers=1, scheduler=None, force=False, progress=None,
+              jobs_file=None):
+    """Results in job order. KeyboardInterrupt propagates after the report of what finished
+    is written (a second run does only the rest)."""
+    out_dir = Path(out_dir).resolve()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    results = {}
+    t0 = time.perf_counter()
+
+    def finished(result):
+        results[result["name"]] = result
+        if progress:
+            progress.finished(result)
+        write_report(out_dir, jobs, results, time.perf_counter() - t0, jobs_file)
+
+    try:
+        if scheduler:
+            _dask(jobs, out_dir, scheduler, force, finished)
+        elif workers > 1:
+            _pool(jobs, out_dir, workers, force, progress, finished)
+        else:
+            for job in jobs:
+                def report(stage, fraction, name=job["name"]):
+                    if progress:
+                        progress.update(name, stage, fraction)
+                finished(run_job(job, out_dir, report, force))
+    finally:
+        write_report(out_dir, jobs, results, time.perf_counter() - t0, jobs_file)
+    return [results[j["name"]] for j in jobs]
+
+
+def _init(q):
+    global _QUEUE
+    _QUEUE = q
+
+
+def _pool_job(job, out_dir, force):
+    def report(stage, fraction):
+        try:
+            _QUEUE.put_nowait((job["name"], stage, fraction))
+        except Exception:  # progress is best effort; the job is what counts
+            pass
+    return run_job(job, out_dir, report, force)
+
+
+def _pool(jobs, out_dir, workers, force, progress, finished):
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    ctx = mp.get_context("spawn")            # a fresh interpreter: no bpy state inherited
+    q = ctx.Queue()
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx,
+                               initializer=_init, initargs=(q,))
+    try:
+        pending = {pool.submit(_pool_job, j, str(out_dir), force) for j in jobs}
+        while pending:
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            _drain(q, progress)
+            for f in done:
+                finished(f.result())
+        _drain(q, progress)
+    except BaseException:
+        # Ctrl-C: the workers got the same SIGINT and clean their staging folders; don't wait
+        # for queued jobs.
+        for p in list(getattr(pool, "_processes", {}).values()):
+            p.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+
+
+def _drain(q, progress):
+    while True:
+        try:
+            name, stage, fraction = q.get_nowait()
+        except queue_mod.Empty:
+            return
+        if progress:
+            progress.update(name, stage, fraction)
+
+
+def _dask(jobs, out_dir, address, force, finished):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        from ..errors import MotionError
+        raise MotionError("--scheduler needs the dask 'distributed' package "
+                          "(pip install -r requirements/run.txt)") from None
+    with Client(address, timeout=30) as client:
+        futures = [client.submit(run_job, job, str(out_dir), None, force, pure=False,
+                                 key=f"text2motion-{job['name']}-{os.getpid()}")
+                   for job in jobs]
+        try:
+            for f in as_completed(futures):
+                finished(f.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
