@@ -33,7 +33,7 @@ test: setup
 	$(BIN) -m pytest -q tests
 
 extension: setup
-	$(BIN) tools/build_extension.py --out dist
+	$(BIN) tools/build_extension.py --out dist --split-platforms
 
 demo: setup extension
 	$(BIN) tools/demo.py --data $(DATA) --out out/demo

@@ -6,6 +6,7 @@ never touches bpy; a modal timer polls it and the result is written on the main 
 and background mode call `execute`, which runs the same work synchronously.
 """
 import threading
+import traceback
 
 import bpy
 
@@ -45,6 +46,7 @@ class Job:
         except MotionError as e:
             self.error = str(e)
         except Exception as e:  # a bug must reach the user as a report, not a dead thread
+            traceback.print_exc()
             self.error = f"{type(e).__name__}: {e}"
         finally:
             self.done.set()
@@ -105,9 +107,16 @@ class BackgroundOperator:
             self.report({'ERROR'}, str(e))
             return None
 
-    def _finish(self, context, finish, result):
+    def _ended(self, context, job, finish):
+        """The operator's result once `job` is done: nothing is written unless it succeeded."""
+        if job.cancelled:
+            self.report({'WARNING'}, f"{self.label} cancelled: nothing was written")
+            return {'CANCELLED'}
+        if job.error is not None:
+            self.report({'ERROR'}, job.error)
+            return {'CANCELLED'}
         try:
-            message = finish(context, result)
+            message = finish(context, job.result)
         except MotionError as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
@@ -115,16 +124,15 @@ class BackgroundOperator:
         return {'FINISHED'}
 
     def execute(self, context):
+        """Scripts and background mode: the same job, waited for (another thread may still
+        cancel it through jobs.current())."""
         prepared = self._prepared(context)
         if prepared is None:
             return {'CANCELLED'}
         work, finish = prepared
-        try:
-            result = work(None)
-        except MotionError as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
-        return self._finish(context, finish, result)
+        job = start(self.label, work)
+        job.done.wait()
+        return self._ended(context, job, finish)
 
     def invoke(self, context, event):
         if context.window is None:            # no event loop to poll from: run in place
@@ -153,13 +161,7 @@ class BackgroundOperator:
         context.window_manager.event_timer_remove(self._timer)
         context.workspace.status_text_set(None)
         _redraw(context)
-        if job.cancelled:
-            self.report({'WARNING'}, f"{self.label} cancelled: nothing was written")
-            return {'CANCELLED'}
-        if job.error is not None:
-            self.report({'ERROR'}, job.error)
-            return {'CANCELLED'}
-        return self._finish(context, self._finisher, job.result)
+        return self._ended(context, job, self._finisher)
 
 
 @bpy.app.handlers.persistent

@@ -48,3 +48,22 @@ def pytest_runtest_makereport(item, call):
     if os.environ.get("CI") and report.skipped:
         report.outcome = "failed"
         report.longrepr = f"skipped in CI (counts as a failure): {report.longrepr}"
+
+
+PLATFORM_ZIP = "linux_x64"       # the zip the Blender tests install (this machine's platform)
+
+
+@pytest.fixture(scope="session")
+def extension_zips(tmp_path_factory):
+    """The per-platform zips `make extension` builds (Blender's own tool, bundled wheels),
+    built once per test session: {platform: path}."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import build_extension
+    zips = build_extension.build(tmp_path_factory.mktemp("dist"), split_platforms=True)
+    return {Path(z).stem.split("-")[-1]: z for z in zips}
+
+
+@pytest.fixture(scope="session")
+def extension_zip(extension_zips):
+    """The linux-x64 zip: what every Blender test installs into clean user resources."""
+    return extension_zips[PLATFORM_ZIP]

@@ -65,18 +65,14 @@ def test_manifest_validator_rejects_broken_manifest(tmp_path):
     assert not ok and "type" in msg
 
 
-@pytest.fixture(scope="session")
-def extension_zip(tmp_path_factory):
-    zips = build_extension.build(tmp_path_factory.mktemp("dist"))
-    assert len(zips) == 1
+def test_zip_ships_the_addon_and_runtime_only(extension_zip):
     import zipfile
-    names = zipfile.ZipFile(zips[0]).namelist()
+    names = zipfile.ZipFile(extension_zip).namelist()
     assert "blender_manifest.toml" in names and "addon/operators/io.py" in names
-    assert "core/motion.py" in names
+    assert "core/motion.py" in names and "models/generator/generator.onnx" in names
     shipped_by_mistake = [n for n in names
                           if n.startswith(("tests/", "tools/", ".venv")) or "__pycache__" in n]
     assert not shipped_by_mistake
-    return zips[0]
 
 
 @pytest.fixture(scope="session")

@@ -2,9 +2,12 @@
 
     python tools/build_extension.py [--out dist] [--split-platforms]
     python tools/build_extension.py --check      # validate the manifest only
+    python tools/build_extension.py --wheels     # only fetch the bundled wheels
 
-Validates the manifest first, then runs `blender_ext.py build`; prints the zip paths.
-Exit status 2 with one `error: ...` line when validation or the build fails.
+The manifest's `wheels` list is the one definition of what is bundled (onnxruntime and
+tokenizers for Blender's Python 3.11, one file per platform); the files are fetched from PyPI
+into wheels/ (not committed) before validating, then `blender_ext.py build` runs; prints the
+zip paths. Exit status 2 with one `error: ...` line when fetching, validation or the build fails.
 """
 import argparse
 import glob
@@ -39,6 +42,31 @@ def run_tool(*args):
                           text=True)
 
 
+def manifest_wheels(source=REPO_ROOT):
+    """The wheel paths the manifest lists (relative to the source folder)."""
+    with open(Path(source) / "blender_manifest.toml", "rb") as f:
+        return list(tomllib.load(f).get("wheels", []))
+
+
+def fetch_wheels(source=REPO_ROOT):
+    """Download every wheel the manifest lists that is not there yet (pip, no dependencies:
+    numpy is Blender's own; onnxruntime's other requirements serve only its tools)."""
+    for rel in manifest_wheels(source):
+        path = (Path(source) / rel).resolve()
+        if path.is_file():
+            continue
+        name, version, py, abi, plat = path.name[:-4].split("-")
+        r = subprocess.run([sys.executable, "-m", "pip", "download", "-q", "--no-deps",
+                            "--disable-pip-version-check", "--only-binary=:all:",
+                            "--python-version", "3.11", "--implementation", "cp",
+                            "--abi", abi, "--platform", plat.split(".")[0],
+                            f"{name}=={version}", "-d", str(path.parent)],
+                           capture_output=True, text=True)
+        if r.returncode != 0 or not path.is_file():
+            last = (r.stdout + r.stderr).strip().splitlines()[-1:] or ["not downloaded"]
+            raise BuildError(f"cannot fetch {path.name}: {' '.join(last)}")
+
+
 def validate(source=REPO_ROOT):
     """(ok, message) of Blender's manifest validator on `source`."""
     r = run_tool("validate", str(source))
@@ -49,6 +77,7 @@ def build(out_dir, split_platforms=False, source=REPO_ROOT):
     """Build into `out_dir`; returns the list of zip paths written."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    fetch_wheels(source)
     ok, msg = validate(source)
     if not ok:
         last = msg.splitlines()[-1] if msg else "invalid"
@@ -71,7 +100,16 @@ def main(argv=None):
     ap.add_argument("--out", default=str(REPO_ROOT / "dist"), help="output folder (default: dist/)")
     ap.add_argument("--split-platforms", action="store_true", help="one zip per platform")
     ap.add_argument("--check", action="store_true", help="only validate blender_manifest.toml")
+    ap.add_argument("--wheels", action="store_true", help="only fetch the bundled wheels")
     args = ap.parse_args(argv)
+    if args.wheels:
+        try:
+            fetch_wheels()
+        except BuildError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        print("\n".join(manifest_wheels()))
+        return 0
     if args.check:
         ok, msg = validate()
         if not ok:
@@ -85,7 +123,7 @@ def main(argv=None):
         print(f"error: {e}", file=sys.stderr)
         return 2
     for z in zips:
-        print(z)
+        print(f"{z}  ({Path(z).stat().st_size / 1e6:.1f} MB)")
     return 0
 
 

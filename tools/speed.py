@@ -1,9 +1,12 @@
 """Speed of the core stages on this machine (median of repeated runs; no asserts).
 
-    .venv/bin/python tools/speed.py [--data DIR] [--generator-only]
+    .venv/bin/python tools/speed.py [--data DIR] [--generator-only] [--addon]
 
 The generator rows time whole `core.generate.generate` calls in process (distinct texts, so no
-text-encoder cache hit; the model is loaded before timing) and the whole CLI process.
+text-encoder cache hit; the model is loaded before timing) and the whole CLI process. --addon
+times the add-on's operators in bpy (the .venv's bpy module, the repository loaded as the
+extension): from calling Generate to the keys written, as a script or a button press in
+background mode runs it.
 """
 import argparse
 import statistics
@@ -14,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+sys.path.insert(0, str(Path(__file__).resolve().parent))      # tools/, for extension_loader
 from core.paths import DEFAULT_DATA  # noqa: E402
 
 from core import quat as Q  # noqa: E402
@@ -34,9 +38,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(DEFAULT_DATA))
     ap.add_argument("--generator-only", action="store_true", help="only the generator rows")
+    ap.add_argument("--addon", action="store_true", help="only the add-on rows (in bpy)")
     args = ap.parse_args(argv)
-    rows = generator_rows()
-    if not args.generator_only:
+    if args.addon:
+        rows = addon_rows()
+    else:
+        rows = generator_rows()
+    if not args.generator_only and not args.addon:
         rows += core_rows(args)
     print("| stage | ms |\n|---|---|")
     for name, sec in rows:
@@ -58,6 +66,31 @@ def generator_rows():
             ("generate 6 s, 4 variations in one call", timed(run(seconds=6.0, variations=4), 5)),
             ("generate 60 s (10 windows)", timed(run(seconds=60.0), 1)),
             ("CLI whole process, 10 s (python -m core generate)", cli_seconds())]
+
+
+def addon_rows():
+    import bpy
+    from extension_loader import load_extension
+    load_extension().register()
+    bpy.ops.motion.create_armature(name="SMPL")
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = 30, 1.0
+    count = iter(range(10 ** 6))
+
+    def gen(**kw):
+        return lambda: bpy.ops.motion.generate(text=f"a person walks forward {next(count)}",
+                                               armature="SMPL", **kw)
+    rows = [("add-on Generate to keys written, 10 s at 30 fps", timed(gen(seconds=10.0), 5)),
+            ("add-on Generate, 10 s, draft", timed(gen(seconds=10.0, preset="DRAFT"), 5))]
+    bpy.ops.motion.generate(text="a person walks forward", seconds=10.0, armature="SMPL")
+    base = bpy.data.objects["SMPL"].animation_data.action
+
+    def edit():
+        bpy.data.objects["SMPL"].animation_data.action = base
+        bpy.ops.motion.edit_region(parts={'LEFT_ARM'}, text=f"waves the left hand {next(count)}",
+                                   frame_start=60, frame_end=180, armature="SMPL")
+    rows.append(("add-on Regenerate Region, 4 s of a 10 s action", timed(edit, 5)))
+    return rows
 
 
 def core_rows(args):
