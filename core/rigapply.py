@@ -1,0 +1,295 @@
+"""An SMPL motion onto any humanoid armature, and any armature's pose onto SMPL (bpy-free).
+
+A rig here is what Blender's armature data holds, in armature space and units: bone names,
+parents, rest heads and tails, rest rotations (each bone's rest matrix, Y along the bone).
+
+Out (SMPL -> rig), in world space from each rig's rest: each mapped bone gets the SMPL joint's
+world rotation relative to the T-pose, applied after the turn A that takes the SMPL T-pose bone
+onto the rig's rest bone (A-pose arms, rolls, Y-up data all live in A and the rest rotation):
+G_b = g_j * conj(A_j) * R_b, so the bone from b to its next mapped bone points exactly along
+the SMPL bone. Bones in between and unmapped ones keep their rest pose relative to their parent.
+The root follows the SMPL pelvis scaled by leg length, shifted vertically so the rig's toes
+touch the floor where the SMPL toes do.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import quat as Q
+from .errors import MotionError
+from .retarget import (CONTACT_HEIGHT, _FROM_POSITIONS, resolve_mapping, retarget_joints,
+                       two_vector)
+from .rigmap import TIP_SUFFIX, classify
+from .skeleton import JOINT_INDEX, JOINTS, NUM_JOINTS, PARENTS, TOES, children
+from .skeleton import rest_positions as smpl_rest_positions
+
+I = JOINT_INDEX
+
+
+@dataclass
+class Rig:
+    names: list                 # bone names
+    parents: np.ndarray         # (B,) int, -1 for roots, parents listed before children
+    heads: np.ndarray           # (B, 3) rest heads, armature space
+    tails: np.ndarray           # (B, 3) rest tails
+    rotations: np.ndarray       # (B, 4) rest rotations (bone -> armature space)
+    path: str = "<armature>"
+
+    def tipped(self):
+        """(names, parents, rest points) with a tip joint at each leaf bone's tail."""
+        leaves = [b for b in range(len(self.names)) if b not in set(self.parents.tolist())]
+        names = list(self.names) + [self.names[b] + TIP_SUFFIX for b in leaves]
+        parents = np.concatenate([self.parents, np.array(leaves, dtype=np.int64)])
+        return names, parents, np.concatenate([self.heads, self.tails[leaves]]), leaves
+
+
+class _Named:
+    def __init__(self, names, parents, path):
+        self.names, self.parents, self.path = names, parents, path
+
+
+def up_rotation(points, names=None):
+    """Quaternion turning armature space so the figure stands along +Z: the axis from the
+    feet to the head where names tell them (classify), else the axis of largest extent,
+    pointing from the legs (few joints) towards the upper body (most joints)."""
+    if names is not None:
+        roles = [classify(n) for n in names[:len(points)]]
+        head = [k for k, (s, r, h) in enumerate(roles) if r == "head" and not s and not h]
+        feet = [k for k, (s, r, h) in enumerate(roles) if r in ("ankle", "toe") and s and not h]
+        if head and feet:
+            d = points[head[0]] - points[feet].mean(axis=0)
+            k = int(np.argmax(np.abs(d)))
+            up = np.zeros(3)
+            up[k] = np.sign(d[k])
+            return Q.between(up, np.array([0.0, 0.0, 1.0]))
+    ext = np.ptp(points, axis=0)
+    k = int(np.argmax(ext))
+    mid = 0.5 * (points[:, k].max() + points[:, k].min())
+    sign = 1.0 if points[:, k].mean() >= mid else -1.0
+    up = np.zeros(3)
+    up[k] = sign
+    return Q.between(up, np.array([0.0, 0.0, 1.0]))
+
+
+def map_rig(rig, mapping="auto"):
+    """{smpl joint: bone index or None} of a rig (auto, a preset, a dict or a JSON path);
+    a toe-less foot maps its toe to None (its tail is still used for the floor)."""
+    names, parents, points, _ = rig.tipped()
+    up = up_rotation(points[:len(rig.names)], names)
+    rest = Q.rotate(up, points)
+    named = _Named(names, parents, rig.path)
+    _, idx = resolve_mapping(named, mapping, rest=rest)
+    return {j: (i if i is not None and i < len(rig.names) else None) for j, i in idx.items()}, \
+        {j: i for j, i in idx.items() if i is not None and i >= len(rig.names)}
+
+
+def contract_frame(rig, idx):
+    """Quaternion C taking contract axes (X left, Z up) to the rig's armature axes, read
+    from its rest (left = right hip -> left hip, up = pelvis -> chest) and snapped to the
+    nearest axis-aligned frame."""
+    h = rig.heads
+    left = h[idx["left_hip"]] - h[idx["right_hip"]]
+    up = h[idx["spine3"]] - h[idx["pelvis"]]
+    cols = []
+    for v in (left, np.cross(up, left), up):
+        axis = np.zeros(3)
+        k = int(np.argmax(np.abs(v)))
+        axis[k] = np.sign(v[k])
+        cols.append(axis)
+    m = np.stack(cols, axis=-1)
+    if abs(np.linalg.det(m) - 1.0) > 1e-6:
+        raise MotionError(f"{rig.path}: cannot tell its up and left axes from the rest pose")
+    return Q.from_matrix(m)
+
+
+def _next_mapped(j, idx):
+    """The first mapped SMPL joint below j along its main chain (spine first), or None."""
+    ch = (I["spine1"],) if JOINTS[j] == "pelvis" else children(j)
+    while ch:
+        c = ch[0]
+        if idx.get(JOINTS[c]) is not None:
+            return c
+        ch = children(c)
+    return None
+
+
+def _across(points, idx, side_joints):
+    """Left-minus-right vector between the first mapped joint of each side list."""
+    out = []
+    for side in ("left_", "right_"):
+        j = next((side + n for n in side_joints if idx.get(side + n) is not None), None)
+        if j is None:
+            return None
+        out.append(points(j))
+    return out[0] - out[1]
+
+
+def _alignments(rig, idx, C, smpl_rest):
+    """A (22, 4): the turn taking each SMPL T-pose bone onto the rig's rest bone (contract
+    axes); joints without a mapped bone below take their parent's."""
+    heads = Q.rotate(Q.conj(C)[None], rig.heads)
+    A = np.tile(Q.IDENTITY, (NUM_JOINTS, 1))
+    for j, name in enumerate(JOINTS):
+        n = _next_mapped(j, idx) if idx.get(name) is not None else None
+        if n is None:
+            A[j] = A[PARENTS[j]] if PARENTS[j] >= 0 else Q.IDENTITY
+            continue
+        ds, dt = smpl_rest[n] - smpl_rest[j], heads[idx[JOINTS[n]]] - heads[idx[name]]
+        if name in _FROM_POSITIONS:
+            sides = ("hip",) if name == "pelvis" else ("collar", "shoulder")
+            a_t = _across(lambda k: heads[idx[k]], idx, sides)
+            a_s = _across(lambda k: smpl_rest[I[k]], idx, sides)
+            A[j] = two_vector(ds, a_s, dt, a_t)
+        else:
+            A[j] = Q.between(ds, dt)
+    return A
+
+
+@dataclass
+class RigPose:
+    basis: np.ndarray           # (T, B, 4) pose-bone rotations (matrix_basis), w >= 0 first
+    keyed: list                 # bone indices to key (mapped bones and their ancestors)
+    root: int                   # the bone that carries the root motion (the mapped pelvis)
+    location: np.ndarray        # (T, 3) that bone's pose location (its rest frame, rig units)
+    heads: np.ndarray           # (T, B, 3) predicted pose heads, armature space
+    mapping: dict               # smpl joint -> bone name or None
+    scale: float                # rig units per SMPL metre (leg-length ratio)
+
+
+def _ground(rig_toes, smpl_toes, contact_height):
+    """Vertical shift (rig units) putting the rig's toes where the SMPL toes are on the SMPL
+    contact frames (the middle of the range of differences)."""
+    contact = smpl_toes < contact_height
+    if not contact.any():
+        return -float(rig_toes.min())
+    diff = smpl_toes[contact] - rig_toes[contact]
+    return float(0.5 * (diff.min() + diff.max()))
+
+
+def apply_motion(motion, rig, mapping="auto"):
+    """RigPose playing `motion` (contract frame, metres) on `rig`. The rig's rest is read,
+    never changed; the motion plays in the rig's contract frame (its object's placement)."""
+    idx, tips = map_rig(rig, mapping)
+    C = contract_frame(rig, idx)
+    smpl_rest = smpl_rest_positions(motion.offsets)
+    A = _alignments(rig, idx, C, smpl_rest)
+    T, B = motion.num_frames, len(rig.names)
+    g = motion.global_rotations()
+    P = motion.positions()
+    # Everything below in armature axes: G_b = C g_j C^-1 * C conj(A_j) C^-1 * R_b.
+    Cb = np.broadcast_to(C, (T, 4))
+    R = rig.rotations
+    G = np.empty((T, B, 4))
+    bone_joint = {b: j for j, b in ((I[n], i) for n, i in idx.items()) if b is not None}
+    heads = np.empty((T, B, 3))
+    leg = lambda pts: float(np.linalg.norm(pts[1] - pts[0]) + np.linalg.norm(pts[2] - pts[1]))
+    scale = np.mean([leg(rig.heads[[idx[s + k] for k in ("hip", "knee", "ankle")]]) /
+                     leg(smpl_rest[[I[s + k] for k in ("hip", "knee", "ankle")]])
+                     for s in ("left_", "right_")])
+    pelvis = idx["pelvis"]
+    root = Q.rotate(Cb, scale * (P[:, 0] - smpl_rest[0])) + rig.heads[pelvis]
+    for b in range(B):
+        p = rig.parents[b]
+        if b in bone_joint:
+            j = bone_joint[b]
+            w = Q.mul(Q.mul(Cb, g[:, j]), Q.mul(Q.conj(A[j]), Q.conj(C)))
+            G[:, b] = Q.mul(w, np.broadcast_to(R[b], (T, 4)))
+        elif p >= 0:
+            G[:, b] = Q.mul(G[:, p], np.broadcast_to(Q.mul(Q.conj(R[p]), R[b]), (T, 4)))
+        else:
+            G[:, b] = R[b]
+        if b == pelvis:
+            heads[:, b] = root
+        elif p >= 0:
+            heads[:, b] = heads[:, p] + Q.rotate(
+                Q.mul(G[:, p], np.broadcast_to(Q.conj(R[p]), (T, 4))),
+                np.broadcast_to(rig.heads[b] - rig.heads[p], (T, 3)))
+        else:
+            heads[:, b] = rig.heads[b]
+    # Floor: the rig's toes (toe bone heads, else the foot's tail) against the SMPL toes.
+    up = Q.rotate(C, np.array([0.0, 0.0, 1.0]))
+    rig_toes = np.stack([_toe_point(rig, idx, tips, G, heads, side) @ up
+                         for side in ("left_", "right_")], axis=-1)
+    smpl_toes = P[:, list(TOES), 2]
+    dz = _ground(rig_toes, scale * smpl_toes, scale * CONTACT_HEIGHT)
+    heads += dz * up
+    root = root + dz * up
+    basis = np.empty((T, B, 4))
+    for b in range(B):
+        p = rig.parents[b]
+        rel = Q.conj(R[b]) if p < 0 else Q.mul(Q.conj(R[b]), R[p])
+        local = G[:, b] if p < 0 else Q.mul(Q.conj(G[:, p]), G[:, b])
+        basis[:, b] = Q.mul(np.broadcast_to(rel, (T, 4)), local)
+    basis = Q.make_continuous(Q.normalize(basis), axis=0)
+    basis[:, basis[0, :, 0] < 0] *= -1
+    # The pelvis bone's location: its ancestors stay at rest, so head = rest head + R_b loc.
+    location = Q.rotate(np.broadcast_to(Q.conj(R[pelvis]), (T, 4)), root - rig.heads[pelvis])
+    keyed = sorted({a for b in bone_joint for a in _ancestors(rig.parents, b)})
+    names = {j: (None if i is None else rig.names[i]) for j, i in idx.items()}
+    return RigPose(basis, keyed, pelvis, location, heads, names, float(scale))
+
+
+def _ancestors(parents, b):
+    out = []
+    while b >= 0:
+        out.append(b)
+        b = int(parents[b])
+    return out
+
+
+def _toe_point(rig, idx, tips, G, heads, side):
+    """Pose position of the toe: the toe bone's head, else the foot bone's tail."""
+    toe = idx.get(side + "foot")
+    if toe is not None:
+        return heads[:, toe]
+    ankle = idx[side + "ankle"]
+    T = len(G)
+    return heads[:, ankle] + Q.rotate(
+        Q.mul(G[:, ankle], np.broadcast_to(Q.conj(rig.rotations[ankle]), (T, 4))),
+        np.broadcast_to(rig.tails[ankle] - rig.heads[ankle], (T, 3)))
+
+
+def direction_errors(motion, rig, pose):
+    """Degrees (T, 22) between each mapped rig bone (head -> next mapped bone's head, from
+    pose.heads) and the SMPL bone (joint -> the same next joint); NaN where unmapped."""
+    idx = {j: (None if n is None else rig.names.index(n)) for j, n in pose.mapping.items()}
+    C = contract_frame(rig, idx)
+    P = Q.rotate(np.broadcast_to(C, motion.positions().shape[:-1] + (4,)), motion.positions())
+    out = np.full((motion.num_frames, NUM_JOINTS), np.nan)
+    for j, name in enumerate(JOINTS):
+        n = _next_mapped(j, idx) if idx.get(name) is not None else None
+        if n is None:
+            continue
+        u = pose.heads[:, idx[JOINTS[n]]] - pose.heads[:, idx[name]]
+        v = P[:, n] - P[:, j]
+        cos = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
+        out[:, j] = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return out
+
+
+def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
+    """SMPL Motion of an animated armature: heads (T, B, 3) and rotations (T, B, 4) of each
+    posed bone in armature space (pose_bone.matrix), tails (T, B, 3) for the leaf bones' tips
+    (optional). The same retargeting as a BVH: world joints, rest calibration."""
+    names, parents, points, leaves = rig.tipped()
+    up = up_rotation(points[:len(rig.names)], names)
+    rest_pts = Q.rotate(up, points)
+    named = _Named(names, parents, rig.path)
+    preset, idx = resolve_mapping(named, mapping, rest=rest_pts)
+    T = len(heads)
+    if tails is None:       # tips rigid with their bone
+        tails = heads + Q.rotate(Q.mul(rotations, np.broadcast_to(Q.conj(rig.rotations),
+                                                                   rotations.shape)),
+                                 np.broadcast_to(rig.tails - rig.heads, heads.shape))
+    pos = np.concatenate([heads, tails[:, leaves]], axis=1)
+    rot = np.concatenate([rotations, rotations[:, leaves]], axis=1)
+    U = np.broadcast_to(up, rot.shape)
+    pos = Q.rotate(U, pos)
+    rot = Q.mul(U, rot)
+    rest_rot = Q.mul(np.broadcast_to(up, (len(names), 4)),
+                     np.concatenate([rig.rotations, rig.rotations[leaves]]))
+    meta = {"source_armature": rig.path, "mapping": preset}
+    return retarget_joints(pos, rot, (rest_pts, rest_rot), idx, preset, fps, None, meta,
+                           rig.path)
+
+

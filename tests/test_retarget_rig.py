@@ -1,0 +1,153 @@
+"""SMPL motion onto other armatures (core.rigapply), checked by an independent forward
+kinematics written as Blender composes pose matrices (parent pose @ parent rest^-1 @ rest @
+basis), and an animated armature read back onto SMPL."""
+import numpy as np
+import pytest
+
+from core import quat as Q
+from core import rigapply as RA
+from core.errors import MotionError
+from core.retarget import PRESETS
+from core.skeleton import JOINT_INDEX, JOINTS, PARENTS, TOES, children, rest_positions
+from test_retarget import _motion
+from test_retarget_auto import CC, UE
+
+I = JOINT_INDEX
+_MAIN = {"pelvis": "spine1", "spine3": "neck"}
+
+
+def make_rig(names, apose=0.0, rolls=0, y_up=False, unit=1.0, extras=True, height=1.0):
+    """An armature as Blender stores it, from the SMPL rest: heads at the joints, tails at
+    the main child, Y along each bone with a seeded random roll; optionally arms lowered
+    `apose` degrees, Y-up data, another unit, a root bone and twist/finger bones."""
+    rest = rest_positions() * height
+    for side, sign in (("left_", 1.0), ("right_", -1.0)):
+        a = Q.from_axis_angle([0.0, 1.0, 0.0], sign * np.radians(apose))
+        s = rest[I[side + "shoulder"]]
+        for j in ("elbow", "wrist"):
+            rest[I[side + j]] = s + Q.rotate(a, rest[I[side + j]] - s)
+    bones, parents, heads, tails = [], [], [], []
+
+    def add(name, parent, head, tail):
+        bones.append(name)
+        parents.append(-1 if parent is None else bones.index(parent))
+        heads.append(head)
+        tails.append(tail)
+
+    if extras:
+        add("root", None, np.zeros(3), np.array([0.0, 0.2, 0.0]))
+    for j, joint in enumerate(JOINTS):
+        kids = children(j)
+        if kids:
+            tail = rest[I[_MAIN[joint]]] if joint in _MAIN else rest[kids[0]]
+        else:
+            d = rest[j] - rest[PARENTS[j]]
+            tail = rest[j] + (np.array([0, 0, 0.15]) if joint == "head" else 0.4 * d)
+        parent = names[JOINTS[PARENTS[j]]] if PARENTS[j] >= 0 else ("root" if extras else None)
+        add(names[joint], parent, rest[j], tail)
+    if extras:
+        for s in ("l", "r"):
+            arm = names[("left_" if s == "l" else "right_") + "shoulder"]
+            hand = names[("left_" if s == "l" else "right_") + "wrist"]
+            h = heads[bones.index(arm)]
+            add(f"upperarm_twist_01_{s}", arm, h, h + 0.5 * (tails[bones.index(arm)] - h))
+            h = heads[bones.index(hand)]
+            d = tails[bones.index(hand)] - h
+            for f, y in (("index", -0.02), ("middle", 0.0), ("ring", 0.02)):
+                add(f"{f}_01_{s}", hand, h + d + [0, y, 0], h + 1.5 * d + [0, y, 0])
+    heads, tails = np.array(heads), np.array(tails)
+    rng = np.random.default_rng(rolls)
+    rots = []
+    for h, t in zip(heads, tails):
+        r = Q.between(np.array([0.0, 1.0, 0.0]), t - h)
+        roll = rng.uniform(-np.pi, np.pi) if rolls else 0.0
+        rots.append(Q.mul(r, Q.from_axis_angle([0.0, 1.0, 0.0], roll)))
+    rots = np.array(rots)
+    if y_up:                                     # the data turned so +Z becomes +Y
+        t = Q.from_axis_angle([1.0, 0.0, 0.0], -np.pi / 2)
+        heads, tails = Q.rotate(t, heads), Q.rotate(t, tails)
+        rots = Q.mul(np.broadcast_to(t, rots.shape), rots)
+    return RA.Rig(bones, np.array(parents), heads * unit, tails * unit, rots, "test_rig")
+
+
+def blender_fk(rig, pose):
+    """Pose heads (T, B, 3) and rotations (T, B, 4) as Blender computes them from the
+    basis rotations and the root bone's location."""
+    def m4(q, t):
+        m = np.tile(np.eye(4), q.shape[:-1] + (1, 1))
+        m[..., :3, :3] = Q.to_matrix(q)
+        m[..., :3, 3] = t
+        return m
+
+    T, B = pose.basis.shape[:2]
+    rest = m4(rig.rotations, rig.heads)
+    out = np.empty((T, B, 4, 4))
+    for b in range(B):
+        loc = pose.location if b == pose.root else np.zeros((T, 3))
+        basis = m4(pose.basis[:, b], loc)
+        p = rig.parents[b]
+        if p < 0:
+            out[:, b] = rest[b] @ basis
+        else:
+            out[:, b] = out[:, p] @ np.linalg.inv(rest[p]) @ rest[b] @ basis
+    return out[..., :3, 3], Q.from_matrix(out[..., :3, :3])
+
+
+MIXAMO = {j: v for j, v in PRESETS["mixamo"].items()}
+RIGS = {
+    "mixamo_cm_y_up": dict(names=MIXAMO, y_up=True, unit=100.0, extras=False),
+    "ue5_a_pose_rolls": dict(names=UE, apose=45.0, rolls=7),
+    "cc_tall_rolls": dict(names=CC, rolls=3, height=1.2),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(RIGS))
+def test_apply_follows_every_smpl_bone_and_keeps_toes_on_the_floor(kind):
+    m = _motion(60)
+    rig = make_rig(**RIGS[kind])
+    pose = RA.apply_motion(m, rig, "auto")
+    names = RIGS[kind]["names"]
+    assert pose.mapping == {j: names[j] for j in JOINTS}
+    heads, _ = blender_fk(rig, pose)
+    np.testing.assert_allclose(heads, pose.heads, atol=1e-6 * RIGS[kind].get("unit", 1.0))
+    err = RA.direction_errors(m, rig, RA.RigPose(**{**pose.__dict__, "heads": heads}))
+    assert np.nanmax(err) < 1e-4, np.nanmax(err)
+    # Toes on the floor where the SMPL toes are (SMPL metres scaled to the rig).
+    C = RA.contract_frame(rig, {j: rig.names.index(n) for j, n in pose.mapping.items()})
+    up = Q.rotate(C, np.array([0.0, 0.0, 1.0]))
+    toes = np.stack([heads[:, rig.names.index(names[JOINTS[t]])] @ up for t in TOES], -1)
+    smpl = pose.scale * m.positions()[:, list(TOES), 2]
+    contact = smpl < pose.scale * 0.02
+    assert contact.any()
+    assert np.abs(toes - smpl)[contact].max() < 0.02 * pose.scale
+    # No flips: every basis quaternion stays in one hemisphere from frame to frame.
+    assert (np.sum(pose.basis[1:] * pose.basis[:-1], -1) > 0).all()
+    assert set(pose.keyed) >= {rig.names.index(n) for n in pose.mapping.values()}
+
+
+@pytest.mark.parametrize("kind", sorted(RIGS))
+def test_animated_rig_reads_back_onto_smpl(kind):
+    """The rig animated by apply_motion, read as a scene armature would be (posed heads and
+    rotations): the same world motion within 2 cm mean joint error."""
+    m = _motion(40)
+    rig = make_rig(**RIGS[kind])
+    pose = RA.apply_motion(m, rig, "auto")
+    heads, rots = blender_fk(rig, pose)
+    back = RA.pose_to_smpl(rig, heads, rots, 30.0)
+    assert back.meta["mapping"] in ("auto", "mixamo") and back.num_frames == 40
+    d = np.linalg.norm(back.positions() - m.positions(), axis=-1)
+    assert d.mean() < 0.02, d.mean()              # the root is scaled back by leg length
+
+
+def test_bad_targets_are_refused_naming_what_is_missing():
+    rig = make_rig(UE, extras=False)
+    keep = [b for b, n in enumerate(rig.names) if not n.endswith("_r") or "thigh" in n or
+            "calf" in n or "foot" in n or "ball" in n]
+    remap = {b: k for k, b in enumerate(keep)}
+    one_arm = RA.Rig([rig.names[b] for b in keep],
+                     np.array([-1 if rig.parents[b] < 0 else remap[rig.parents[b]] for b in keep]),
+                     rig.heads[keep], rig.tails[keep], rig.rotations[keep])
+    with pytest.raises(MotionError, match="not found: right arm"):
+        RA.apply_motion(_motion(3), one_arm)
+    with pytest.raises(MotionError, match=r"left_elbow \('forearm_l' not found\)"):
+        RA.apply_motion(_motion(3), rig, {**UE, "left_elbow": "forearm_l"})
