@@ -38,11 +38,39 @@ body{font-family:system-ui,sans-serif;margin:1.5em;background:#f4f4f2;color:#222
 h1{font-size:1.4em} .summary{margin-bottom:1em}
 .job{background:#fff;border-radius:8px;padding:1em;margin:0 0 1em;box-shadow:0 1px 3px #0002}
 .job.failed{border-left:6px solid #c33} .job.pending{opacity:.6}
-.takes{display:flex;flex-wrap:wrap;gap:1em} .take img{max-width:480px;display:block}
-.take video{max-width:480px;display:block;margin-top:.4em}
+.takes{display:flex;flex-wrap:wrap;gap:1em}
+.take{display:flex;flex-wrap:wrap;gap:.6em;align-items:flex-start}
+.take img,.take video{max-width:640px;display:block} .broken{outline:3px solid #c33}
 .reason{color:#b22;font-family:monospace} .meta{color:#555;font-size:.9em}
 code{background:#eee;padding:0 .2em}
 """
+
+
+# Says on the page whether every picture and video loaded (a moved or broken file shows at once;
+# the gallery test reads the line in headless Chromium).
+_MEDIA_CHECK = """<p id='media-status' class='meta'>media: checking</p>
+<script>
+(function () {
+  const media = [...document.querySelectorAll('img, video')];
+  let ok = 0, bad = [];
+  const status = document.getElementById('media-status');
+  function show() {
+    status.textContent = 'media: ' + ok + '/' + media.length + ' loaded' +
+      (bad.length ? '; failed: ' + bad.join(' ') : '');
+  }
+  media.forEach(function (m) {
+    const src = m.getAttribute('src');
+    const good = function () { ok += 1; show(); };
+    const fail = function () { bad.push(src); m.classList.add('broken'); show(); };
+    if (m.tagName === 'IMG') {
+      if (m.complete) { (m.naturalWidth > 0 ? good : fail)(); }
+      else { m.addEventListener('load', good); m.addEventListener('error', fail); }
+    } else if (m.readyState >= 1) { good(); }
+    else { m.addEventListener('loadeddata', good); m.addEventListener('error', fail); }
+  });
+  show();
+})();
+</script>"""
 
 
 def _e(s):
@@ -86,5 +114,6 @@ def gallery(rows, data):
             parts.append("<p class='meta'>files: " + " ".join(
                 f"<a href='{_e(name)}/{_e(f)}'>{_e(f)}</a>" for f in files) + "</p>")
         parts.append("</div>")
+    parts.append(_MEDIA_CHECK)
     parts.append("</body></html>\n")
     return "\n".join(parts)
