@@ -508,7 +508,7 @@ class _Window:
             return V.render(V.ACTIONS["look"]["moves"]["head"], direction="up")
         if label == "tilt":
             side = "left" if self.f["head_tilt_change"] > 0 else "right"
-            return f"tilts the head to the {side}"
+            return V.render(V.ACTIONS["tilt_head"]["moves"]["head"], direction=f"to the {side}")
         return V.IDLE["head"]
 
     def facts(self):

@@ -48,6 +48,8 @@ class _Action:
         self.verb = ""  # the surface verb (lemmas): "strut", "drag himself"; the unknown word
         self.guessed = False  # an unknown verb read as walking because of its path
         self.path = False  # the direction has a path phrase ("across the room")
+        self.arrives = False  # the path ends at a goal ("walks up to the table", "approaches")
+        self.parts, self.text = (), ""  # a "free" action: the parts its words name, its words
 
 
 class _Segment:
@@ -58,7 +60,8 @@ class _Segment:
     def text(self, text):
         if not self.toks:
             return ""
-        start = self.toks[0].start
+        content = _content(self.toks)     # who moves is not said twice ("a man greets
+        start = self.toks[content[0] if content else 0].start   # a friend and waves")
         if self.actions:
             first = min(a.start for a in self.actions)
             k = first
@@ -67,6 +70,98 @@ class _Segment:
                 k -= 1
             start = self.toks[k].start
         return text[start:self.toks[-1].end].strip(" ,")
+
+
+_FREE = {"moves": {}, "weight": 1.0}    # a phrase the rules cannot map: see _free
+
+
+def _spec(action):
+    return _FREE if action == "free" else V.ACTIONS[action]
+
+
+def _limb(a):
+    return a.limb or _spec(a.action).get("limb")
+
+
+def _free(start, end, toks, parts):
+    """An action the vocabulary does not know, kept in the user's words on the parts those
+    words name ("rubs his hands together": both arms "rubs the hands together")."""
+    a = _Action("free", start, end)
+    a.parts, a.text = tuple(parts), _own_words(toks[start:end])
+    return a
+
+
+def _own_words(toks):
+    """The user's words as a part text: punctuation dropped, possessives as "the"."""
+    words = [t.word for t in toks if t.word not in ".,;!?"]
+    return " ".join("the" if w in V.POSSESSIVES and k + 1 < len(words) and words[k + 1].isalpha()
+                    and words[k + 1] not in V.DETERMINERS else w
+                    for k, w in enumerate(words))[:200]
+
+
+def _content(toks):
+    """The tokens that carry content: not style words, who moves, or punctuation."""
+    return [k for k, t in enumerate(toks) if not t.style and t.word not in V.SUBJECT_WORDS
+            and t.word not in ".,;!?"]
+
+
+def _named_parts(toks, blocked):
+    """The parts the body nouns of a clause name, in PARTS order (a limb without a side:
+    both); the nouns of a held pose (blocked) are not counted."""
+    named = set()
+    for role, side, at in _nouns_at(toks, range(len(toks)), back=True):
+        if not any(blocked[j] for j in at):
+            named.update(V.role_parts(role, side))
+    return [p for p in PARTS if p in named]
+
+
+def _owner_match(table, words, j, blocked=None):
+    """Longest phrase of table at words[j], owner words ("his", "the") skipped inside it:
+    (tokens consumed, value) or (0, None). "out to his sides" matches "out to sides"."""
+    if j >= len(words) or words[j] in V.PHRASE_OWNERS:
+        return 0, None
+    seq, at = [], []
+    for k in range(j, min(len(words), j + 9)):
+        if blocked is not None and blocked[k]:
+            break
+        if words[k] in V.PHRASE_OWNERS:
+            continue
+        seq.append(words[k])
+        at.append(k)
+    for n in range(min(6, len(seq)), 0, -1):
+        key = tuple(seq[:n])
+        if key in table:
+            return at[n - 1] - j + 1, table[key]
+    return 0, None
+
+
+def _held_pose(toks, i, blocked, put=False):
+    """A held arm pose after a hold word at i ("with his hands in his pockets", "holds the
+    arms out to the sides", "keeping his left hand on his hip"): the state _Action, or None
+    (then the older state rules read it: "with both arms stretched out", "arms raised")."""
+    lex = lexicon()
+    words = [t.word for t in toks]
+    nouns = _nouns_at(toks, range(i + 1, min(len(toks), i + 4)))
+    if not nouns or nouns[0][0] != "arm" or nouns[0][2].start != i + 1:
+        return None
+    _, side, at = nouns[0]
+    e = at.stop
+    state = e < len(words) and words[e] in V.STATE_WORDS
+    k = e + 1 if state else e
+    n, place = (0, None) if state else _owner_match(lex.hand_places, words, k, blocked)
+    if place:
+        action, direction = "hands_at", place
+    else:
+        n, direction = _owner_match(lex.arm_directions, words, k, blocked)
+        if not n or (state and direction in ("out", "forward", "up", "down")) or (
+                put and direction in ("up", "down")) or direction == "down":
+            return None     # "stretched out", "raised up", "puts them up" (a raise), "down"
+        action = V.HOLD_OF_DIRECTION.get(direction, "hold_arms")
+    a = _Action(action, max(i, 0), k + n)
+    a.side, a.state = side or "both", True
+    if action in ("hands_at", "hold_arms"):
+        a.direction = direction
+    return a
 
 
 def _split(toks):
@@ -127,12 +222,15 @@ def _find_actions(seg):
     # reads as "with ..." (i = -1: a "with" before the first word)
     lead = []
     for j, w in enumerate(words[:6]):
-        if w in V.STATE_WORDS or w in V.STILL_WORDS:
-            if j and _nouns_in(toks, range(j)) and all(
-                    x in V.OWNER_WORDS or x in V.SIDE_WORDS or lex.nouns.get((x,))
-                    for x in words[:j]):
-                lead = [(-1, "with")]  # only "[his] [left] arm(s) <state>"
-            break
+        if w in V.OWNER_WORDS or w in V.SIDE_WORDS or lex.nouns.get((w,)):
+            continue
+        # only "[his] [left] arm(s) <state>" ("hands on hips", "arms out to the sides")
+        if j and _nouns_in(toks, range(j)) and (
+                w in V.STATE_WORDS or w in V.STILL_WORDS
+                or _owner_match(lex.hand_places, words, j)[0]
+                or _owner_match(lex.arm_directions, words, j)[0]):
+            lead = [(-1, "with")]
+        break
     for i, w in lead + list(enumerate(words)):
         if w == "without" or (w == "not" and i + 1 < len(words) and words[i + 1] in
                               V.WITHOUT_VERBS):
@@ -145,6 +243,13 @@ def _find_actions(seg):
                     if words[j] in (",", "and") and j > i + 1:
                         break
                     blocked[j] = True
+        if (w in V.HOLD_WORDS or w in V.POSE_VERBS) and not (i >= 0 and blocked[i]):
+            pose = _held_pose(toks, i, blocked, put=w in V.POSE_VERBS)
+            if pose is not None:
+                seg.actions.append(pose)
+                for j in range(pose.start, pose.end):
+                    blocked[j] = True
+                continue
         if w in V.HOLD_WORDS:
             span = range(i + 1, min(len(toks), i + 6))
             still = [j for j in span if words[j] in V.STILL_WORDS or (
@@ -183,9 +288,10 @@ def _find_actions(seg):
             i += 1
             continue
         n, action = match(lex.actions, lemmas, i)
-        if not n and i + 2 < len(toks) and words[i + 1] in V.OBJECT_PRONOUNS and (
-                lemmas[i], lemmas[i + 2]) in lex.actions and not blocked[i + 2]:
-            n, action = 3, lex.actions[(lemmas[i], lemmas[i + 2])]  # "puts it down"
+        particle = None if n else _split_particle(toks, lemmas, i, blocked)
+        if particle is not None:       # "puts his hands down", "picks the box up"
+            n, action = 1, lex.actions[(lemmas[i], words[particle])]
+            blocked[particle] = True
         if n and action == "walk" and lemmas[i] in V.GENERIC_MOTION_VERBS:
             nouns = _nouns_in(toks, range(i + n, min(len(toks), i + n + 4)))
             if nouns and nouns[0][0] in ("arm", "leg"):
@@ -199,14 +305,15 @@ def _find_actions(seg):
         if n and not any(blocked[i:i + n]):
             negated = any(w in V.NEGATORS for w in words[max(0, i - 2):i])
             seg.actions.append(_Action(action, i, i + n, negated))
-            seg.actions[-1].verb = " ".join(lemmas[i:i + n])
+            seg.actions[-1].verb = " ".join(lemmas[i:i + n] + (
+                [words[particle]] if particle is not None else []))
             i += n
         else:
             i += 1
     if not any(a.action in V.LOCOMOTION_ACTIONS for a in seg.actions):
         _guess_locomotion(seg, toks, blocked)
     seg.actions.sort(key=lambda a: a.start)
-    seg.again = "again" in words or ("once" in words and "more" in words)
+    seg.again = "again" in words or ("once" in words and "more" in words) or _repeats(words)
     for k, a in enumerate(seg.actions):
         nxt = min([b.start for b in seg.actions[k + 1:] if b.start > a.start] or [len(toks)])
         prv = max([b.end for b in seg.actions[:k] if b.end <= a.start] or [0])
@@ -214,6 +321,71 @@ def _find_actions(seg):
     _haul_walks(seg)
     seg.negated = any(a.negated for a in seg.actions)
     seg.actions = [a for a in seg.actions if not a.negated]
+    _explicit_side(seg)
+    if not seg.actions and not seg.negated and not seg.idle_parts and not seg.again:
+        verb, parts = _verb_at(toks), _named_parts(toks, blocked)
+        if verb is not None and parts:   # "taps his right foot": the right leg, nothing else
+            seg.actions.append(_free(verb, len(toks), toks, parts))
+
+
+def _verb_at(toks):
+    """Where a clause's verb starts (its first content word, when it reads as a verb: -s,
+    -ed, -ing, or the clause's first word), else None: "opens it", "juggles"; not "with the
+    right leg", "the end", "the zombie"."""
+    content = _content(toks)
+    if not content or any(t.word in V.NEGATORS for t in toks):
+        return None
+    k = content[0]
+    w = toks[k].word
+    lex = lexicon()
+    if (w in V.SIDE_WORDS or w in V.OWNER_WORDS or w in V.DETERMINERS or w in V.PREPOSITIONS
+            or not w.isalpha()
+            or match(lex.nouns, [t.word for t in toks], k)[0] or w in V.DIRECTIONS):
+        return None
+    return k if k == 0 or w.endswith(("s", "ed", "ing")) else None
+
+
+def _repeats(words):
+    """ "repeats it", "does it again", "does the same": the previous period once more."""
+    for k, w in enumerate(words):
+        if w in V.REPEAT_VERBS or (w in V.DO_VERBS and any(
+                x in V.REPEAT_OBJECTS for x in words[k + 1:k + 3])):
+            return True
+    return False
+
+
+def _split_particle(toks, lemmas, i, blocked):
+    """The index of a particle split from the verb at i by its object ("puts his hands
+    down", "picks the box up", "puts it back down"), or None. Only arm actions."""
+    lex = lexicon()
+    words = [t.word for t in toks]
+    for k in range(i + 2, min(len(toks), i + 6)):
+        if blocked[k] or not words[k].isalpha():
+            return None
+        if words[k] in V.SPLIT_PARTICLES and (lemmas[i], words[k]) in lex.actions:
+            spec = V.ACTIONS[lex.actions[(lemmas[i], words[k])]]
+            between = range(i + 1, k)
+            if (spec.get("limb") == "arm" or "arms" in spec["moves"]) and all(
+                    words[x] == "back" or not match(lex.actions, lemmas, x)[0] for x in between):
+                return k
+            return None
+    return None
+
+
+def _explicit_side(seg):
+    """An explicit side wins over a verb's default side: "greets her with a wave of the left
+    hand" is one left-hand wave, not a right-hand greeting plus a left-hand wave."""
+    arm = [a for a in seg.actions if _limb(a) == "arm" and not a.state and a.action != "free"]
+    sided = [a for a in arm if a.side]
+    if not sided:
+        return
+    for a in arm:
+        a.side = a.side or sided[0].side
+    # the gesture named again as a noun ("with a wave", "by waving") is the verb's own
+    words = [t.word for t in seg.toks]
+    again = [a for a in arm[1:] if a.start and (words[a.start - 1] in V.DETERMINERS or
+                                                 words[a.start - 1] == "by")]
+    seg.actions = [a for a in seg.actions if a not in again]
 
 
 def _path_np(words, j, blocked, unknown_verb=False):
@@ -223,6 +395,10 @@ def _path_np(words, j, blocked, unknown_verb=False):
         prep = " ".join(words[j:j + n])
         if len(words[j:j + n]) == n and prep in V.PATHS and (V.PATHS[prep] or not unknown_verb):
             k = j + n
+            if k < len(words) and words[k] in V.PATH_PERSONS and not blocked[k] and (
+                    k + 1 >= len(words) or not words[k + 1].isalpha()
+                    or words[k + 1] in V.NOUN_PHRASE_STOPS):
+                return n + 1, " ".join(words[j:k + 1])        # "over to me"
             if k >= len(words) or words[k] not in V.DETERMINERS or blocked[k]:
                 return 0, None
             end = k + 1
@@ -319,8 +495,9 @@ def _nouns_in(toks, span):
     return [(role, side) for role, side, _ in _nouns_at(toks, span)]
 
 
-def _nouns_at(toks, span):
-    """[(role, side, token indices of the noun and its side words)]."""
+def _nouns_at(toks, span, back=False):
+    """[(role, side, token indices of the noun and its side words)]. back: "his back" is the
+    torso (only where no direction is read: a bare "back" is one)."""
     lex = lexicon()
     words = [t.word for t in toks]
     out = []
@@ -328,6 +505,8 @@ def _nouns_at(toks, span):
         if j >= len(toks):
             break
         n, role = match(lex.nouns, words, j)
+        if not n and back and words[j] == V.BACK_NOUN and j and words[j - 1] in V.POSSESSIVES:
+            n, role = 1, "torso"
         if not n:
             continue
         sides, k = set(), j - 1
@@ -365,20 +544,39 @@ def _modifiers(a, toks, prv, nxt, blocked):
     post, pre = range(a.end, nxt), range(prv, a.start)
     spec = V.ACTIONS[a.action]
     used = set()
-    nouns = _nouns_at(toks, post) or _nouns_at(toks, pre)
+    # a held pose has its limb and side already ("with his left hand in his pocket")
+    nouns = [] if a.state else _nouns_at(toks, post) or _nouns_at(toks, pre)
     for role, side, at in nouns[:1]:
         used.update(at)
         if role == "head" and a.action in V.HEAD_ACTIONS:  # "turns his head", "bows his head"
             a.action, a.direction = V.HEAD_ACTIONS[a.action]
-        elif role in spec["moves"] or (role in ("arm", "leg") and "limb" in spec):
-            a.limb = role
-            a.side = side or a.side
+        elif role in spec["moves"]:
+            if role in ("arm", "leg"):
+                a.limb = role
+                a.side = side or a.side
         elif role == "torso" and a.action in ("turn", "spin", "twist", "bend", "lean"):
             a.action = "twist" if a.action in ("turn", "spin") else a.action
         elif role == "leg" and a.action == "bend":
             a.action = "bend_knees"
         elif role == "leg" and a.action == "jump" and side in ("left", "right"):
             a.action, a.limb, a.side = "hop", "leg", side
+        elif (role + "s") in spec["moves"]:
+            pass                           # "claps his hands": both, as the action says
+        elif at.start == a.end:
+            # its object is a part it does not move ("rotates his wrists", "stretches her
+            # neck"): the user's words go to that part, never another part's text
+            b = _free(a.start, nxt, toks, [p for p in PARTS if p in V.role_parts(role, side)])
+            a.__dict__.update({k: v for k, v in b.__dict__.items() if k not in ("start", "end",
+                                                                               "negated")})
+            return
+    if a.verb in V.APPROACH_VERBS:         # "approaches the table": walks up to the table
+        a.arrives = True
+        prep = V.APPROACH_VERBS[a.verb].split()
+        n_path, path = _path_np(prep + words[a.end:], 0, [False] * len(prep) + blocked[a.end:])
+        if n_path:
+            a.direction, a.path = path, True
+            used.update(range(a.end, a.end + n_path - len(prep)))
+    arm_pose = a.action in V.ARM_DIRECTION_ACTIONS and (a.limb or spec.get("limb")) == "arm"
     # directions and turns (the first one after the verb; "turning left" inside a walk)
     j = a.end
     while j < nxt:
@@ -394,11 +592,16 @@ def _modifiers(a, toks, prv, nxt, blocked):
                 continue
         table = lex.turns if a.action == "turn" else lex.directions
         n, d = match(table, words, j)
+        if arm_pose:     # "out to the sides", "in front of him", "straight up"
+            n_arm, d_arm = _owner_match(lex.arm_directions, words, j, blocked)
+            if n_arm and n_arm >= n:
+                n, d = n_arm, d_arm
         if a.action in V.PATH_ACTIONS or a.verb.split(" ")[0] in V.WALK_WHEN_DIRECTED:
             n_path, path = _path_np(words, j, blocked)
             if n_path > n and not a.path:  # "walks forward to the door"
                 a.direction = path if a.direction is None else f"{a.direction} {path}"
                 a.path = True
+                a.arrives = a.arrives or any(path.startswith(d + " ") for d in V.DESTINATIONS)
                 used.update(range(j, j + n_path))
                 j += n_path
                 continue
@@ -413,6 +616,8 @@ def _modifiers(a, toks, prv, nxt, blocked):
             j += n
             continue
         j += 1
+    if a.direction is not None and a.direction == V.IMPLIED_DIRECTIONS.get(a.action):
+        a.direction = None              # "raises his hands up": "raises both hands"
     if a.direction is None and a.action in ("walk", "run", "dash", "step") and "back" in [
             words[k] for k in pre] + [toks[a.start].lemma]:  # "backs away", "back up"
         a.direction = "backward"
@@ -454,8 +659,12 @@ def _modifiers(a, toks, prv, nxt, blocked):
 
 def _action_texts(a):
     """({part: text} driven, {part: text} moved on the side, weight) of one action."""
+    if a.action == "free":
+        return {p: a.text for p in a.parts}, {}, _FREE["weight"] * a.count
     spec = V.ACTIONS[a.action]
     direction = a.direction
+    if direction:
+        direction = V.one_side(direction, a.side or spec.get("side"))
     if a.action == "turn":
         direction = (direction or "around") + (f" {a.degrees:g} degrees" if a.degrees else "")
     steps = a.amount if a.steps is not None else "a few steps"
@@ -509,24 +718,35 @@ def _order(segs):
         nouns = [] if s.actions else _nouns_in(s.toks, range(len(s.toks)))
         if out and not s.actions and nouns and nouns[0][1]:
             # "kicks with the left leg, then with the right leg": the same action, new side
-            s.actions = [_copy_action(a) for a in out[-1].actions
-                         if (a.limb or V.ACTIONS[a.action].get("limb")) == nouns[0][0]]
+            s.actions = [_copy_action(a) for a in out[-1].actions if _limb(a) == nouns[0][0]]
             for a in s.actions:
                 a.side = nouns[0][1]
-        if out and (s.again or any(t.word in V.BACK_REFERENCES for t in s.toks)):
+        refers = any(t.word in V.BACK_REFERENCES for t in s.toks)
+        # an actionless clause repeats the last period only when it says so ("does it
+        # again"); "opens it" after a walk is not another walk
+        if out and (s.again or (s.actions and refers)):
             if not s.actions:
                 s.actions = [_copy_action(a) for a in out[-1].actions]
             for a in s.actions:  # "waves the left hand, then waves again", "lowers it"
-                limb = a.limb or V.ACTIONS[a.action].get("limb")
+                limb = _limb(a)
                 # the side it had: stated, or "both" by default (what was carried is put
                 # down with both hands); a one-sided default ("picks up": right) is no side
                 same = [b for b in out[-1].actions if b.action == a.action] or [
                     b for b in out[-1].actions
-                    if (b.side or V.ACTIONS[b.action].get("side") == "both")
-                    and (b.limb or V.ACTIONS[b.action].get("limb")) == limb]
+                    if (b.side or _spec(b.action).get("side") == "both") and _limb(b) == limb
+                ] or [b for b in out[-1].actions  # "lifts his right leg, then puts it down"
+                      if refers and a.limb is None and b.limb and b.side
+                      and b.limb in _spec(a.action)["moves"]]
                 if same and a.side is None and limb:
-                    a.side = same[0].side or V.ACTIONS[same[0].action].get("side")
+                    a.side = same[0].side or _spec(same[0].action).get("side")
                     a.limb = a.limb or same[0].limb
+        if out and not s.actions and refers and not s.negated:
+            _pronoun_action(s, out[-1])  # "nods his head, then shakes it": it is the head
+        if out and not s.actions and not s.negated and (s.kind in ("seq", "stop") or (
+                s.kind in ("and", "comma") and any(a.arrives for a in out[-1].actions))):
+            verb = _verb_at(s.toks)     # "..., then juggles": a phrase naming no part is
+            if verb is not None:        # the whole body's (LGTM's rule)
+                s.actions = [_free(verb, len(s.toks), s.toks, PARTS)]
         if not s.actions:
             pending.append(s)
             continue
@@ -567,6 +787,28 @@ def _order(segs):
     return out
 
 
+def _pronoun_action(s, prev):
+    """An unknown verb on "it"/"them" acts on the part the previous clause named last: the
+    vocabulary's phrase for that verb and part when there is one ("shakes it" after "his
+    head": shake_head), else the user's words on that part ("flexes it" after "his left arm").
+    Nothing when the previous clause named no part ("opens it" after a walk)."""
+    verb = _verb_at(s.toks)
+    nouns = _nouns_at(prev.toks, range(len(prev.toks)))
+    if verb is None or not nouns:
+        return
+    role, side, at = nouns[-1]
+    lex = lexicon()
+    noun = prev.toks[at.stop - 1].lemma
+    for key in ((s.toks[verb].lemma, noun), (s.toks[verb].lemma, noun.rstrip("s"))):
+        if key in lex.actions:
+            a = _Action(lex.actions[key], verb, verb + 1)
+            a.side = side if role in ("arm", "leg") else None
+            a.limb = role if role in V.ACTIONS[a.action]["moves"] else None
+            s.actions = [a]
+            return
+    s.actions = [_free(verb, len(s.toks), s.toks, V.role_parts(role, side))]
+
+
 def _copy_action(a):
     b = _Action(a.action, a.start, a.end)
     b.__dict__.update({k: (list(v) if isinstance(v, list) else v) for k, v in a.__dict__.items()})
@@ -584,6 +826,11 @@ def _periods(segs):
         if s.kind == "sim":
             groups[-1].append(s)
             continue
+        if s.kind == "and":  # "greets a friend and waves his left hand": one left-hand wave
+            for g in groups[-1]:
+                g.actions = [a for a in g.actions if not any(
+                    a.action == b.action and a.side is None and b.side and not a.state
+                    and _limb(a) == "arm" for b in s.actions)]
         driven = set().union(*(_drives(g) for g in groups[-1]))
         conflict = bool(driven & _drives(s))
         if s.kind == "comma":
@@ -596,8 +843,9 @@ def _periods(segs):
                 "ing") or prev.actions[0].state) and all(
                 t.word in V.SUBJECT_WORDS or t.word == "," for t in prev.toks[:k])
             joins = (first.endswith("ing") or s.actions[0].state or lead) and not conflict
-        else:
-            joins = not conflict
+        else:  # "and": an arrival ends its period ("walks up to the table and bows")
+            joins = not conflict and not (any(a.arrives for g in groups[-1][-1:] for a in
+                                              g.actions) and not all(a.state for a in s.actions))
         if joins:
             groups[-1].append(s)
         else:

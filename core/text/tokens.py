@@ -40,10 +40,12 @@ class Lexicon:
     """The vocabulary's tables turned into matchers (built once, on first use)."""
 
     def __init__(self):
-        self.verb_words = {w for p in V.ACTION_SYNONYMS for w in p.split()}
+        self.verb_words = {w for p in V.ACTION_SYNONYMS for w in p.split()} | set(
+            V.APPROACH_VERBS)
         # phrases stored as lemmas, the form tokens are matched in
         self.actions = {tuple(self.lemma(w) for w in p.split()): action
                         for p, action in V.ACTION_SYNONYMS.items()}
+        self.actions.update({(verb,): "walk" for verb in V.APPROACH_VERBS})
         self.styles = {}
         for name in V.STYLES:
             for phrase in V.style_words(name):
@@ -56,6 +58,8 @@ class Lexicon:
         self.numbers = phrase_table({k: v for k, v in V.NUMBERS.items()})
         self.manner = {tuple(m.split()): m for m in V.MANNER}
         self.nouns = phrase_table(V.BODY_NOUNS)
+        self.arm_directions = phrase_table(V.ARM_DIRECTIONS)
+        self.hand_places = phrase_table(V.HAND_PLACES)
         self.subjects = phrase_table(V.STYLE_SUBJECTS)
 
     def lemma(self, word):

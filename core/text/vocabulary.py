@@ -34,6 +34,8 @@ Tables
 - ``DIRECTIONS[word or phrase] = direction text``; ``TURNS`` likewise for turning;
   ``NUMBERS[word] = int``; ``REPEATS[word] = count``.
 - ``BODY_NOUNS[word] = role`` ("hand" -> "arm", "foot" -> "leg", "head" -> "head").
+- ``ARM_DIRECTIONS`` / ``HAND_PLACES``: where arms point and hands rest ("out to the sides",
+  "in the pockets"), for raise/stretch and the held poses (``hold_arms``, ``hands_at``).
 - ``MANNER``: degree/speed words kept in part texts ("slightly", "quickly").
 - ``SWING``: the arms' text while the legs walk.
 - Grammar (the words the decomposer reads around actions): ``LOCOMOTION_ACTIONS``,
@@ -104,6 +106,8 @@ ACTIONS = {
     "lean": {"moves": {"torso": "leans {direction}"}, "direction": "forward", "weight": 1.0},
     "twist": {"moves": {"torso": "twists {direction}"}, "direction": "", "weight": 1.0},
     "nod": {"moves": {"head": "nods"}, "weight": 0.5},
+    "tilt_head": {"moves": {"head": "tilts the head {direction}"}, "direction": "to the side",
+                  "weight": 1.0},
     "shake_head": {"moves": {"head": "shakes the head"}, "weight": 0.5},
     "look": {"moves": {"head": "looks {direction}"}, "direction": "around", "weight": 1.0},
     # arms
@@ -111,9 +115,10 @@ ACTIONS = {
              "weight": 1.0},
     "bye": {"moves": {"arm": "waves goodbye with {the_hand}"}, "side": "right", "limb": "arm",
             "weight": 1.0},
-    "raise": {"moves": {"arm": "raises {the_hand}", "leg": "raises {the_leg}"},
+    "raise": {"moves": {"arm": "raises {the_hand} {direction}",
+                        "leg": "raises {the_leg} {direction}"},
               "also": {"other_leg": "supports the body"},
-              "side": "right", "limb": "arm", "weight": 1.0},
+              "side": "right", "limb": "arm", "direction": "", "weight": 1.0},
     "lower": {"moves": {"arm": "lowers {the_hand}", "leg": "lowers {the_leg}"},
               "side": "right", "limb": "arm", "weight": 0.5},
     "punch": {"moves": {"arm": "punches forward with {the_hand}"},
@@ -141,14 +146,20 @@ ACTIONS = {
     "pick_up": {"moves": {"arm": "picks something up with {the_hand}"},
                 "also": {"torso": "bends down"}, "side": "right", "limb": "arm",
                 "weight": 1.0},
-    "stretch": {"moves": {"arm": "stretches {the_arm} up"}, "side": "both", "limb": "arm",
-                "weight": 1.5},
+    "stretch": {"moves": {"arm": "stretches {the_arm} {direction}"}, "side": "both",
+                "limb": "arm", "direction": "up", "weight": 1.5},
     "shrug": {"moves": {"arms": "shrugs the shoulders"}, "weight": 0.5},
     "cross_arms": {"moves": {"arms": "crosses the arms"}, "weight": 1.0},
     "hold_raised": {"moves": {"arm": "holds {the_hand} raised"}, "side": "both", "limb": "arm",
                     "weight": 1.0},
     "hold_out": {"moves": {"arm": "holds {the_arm} stretched out in front"}, "side": "both",
                  "limb": "arm", "weight": 1.0},
+    # held arm poses the datasets do not have: the user's direction or place is the text
+    # ("holds both arms out to the sides", "keeps both hands in the pockets")
+    "hold_arms": {"moves": {"arm": "holds {the_arm} {direction}"}, "side": "both",
+                  "limb": "arm", "direction": "out", "weight": 1.0},
+    "hands_at": {"moves": {"arm": "keeps {the_hand} {direction}"}, "side": "both",
+                 "limb": "arm", "direction": "in the pockets", "weight": 1.0},
     # handling an object; with a path ("carries it forward") the legs walk too (the decomposer
     # adds the walk, see HAULS)
     "carry": {"moves": {"arm": "holds something in front with {the_hand}"}, "side": "both",
@@ -409,7 +420,15 @@ NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5
 PATHS = {"across": True, "toward": True, "towards": True, "into": True, "through": True,
          "along": True, "around": True, "round": True, "past": True, "away from": True,
          "out of": True, "to": False, "up": False, "down": False, "onto": False,
-         "over": False, "up to": False, "back to": False}
+         "over": False, "up to": False, "back to": False, "over to": False}
+# Paths that end at a goal ("walks up to the table"): an "and" after such a walk starts the
+# next period ("... and bows": the bow comes after the arrival).
+DESTINATIONS = ("to", "toward", "towards", "up to", "over to", "back to", "into", "onto")
+# Verbs whose object is the goal ("approaches the table": walks up to the table); they walk
+# and arrive. Not ACTION_SYNONYMS: captions would say "approaches forward" for every walk.
+APPROACH_VERBS = {"approach": "up to"}
+# A person as a path's goal ("comes over to me").
+PATH_PERSONS = {"me", "him", "her", "them", "us", "you"}
 
 # Object verbs that walk when given a path ("carries it forward": walks, arms keep the box).
 HAULS = ("carry", "push", "pull", "drag")
@@ -460,6 +479,7 @@ GENERIC_MOTION_VERBS = ("move", "go", "come")
 GENERIC_MOTION_OF = {"head": "look", "torso": "lean"}        # ... arms and legs: move_limb
 # (action, direction) an action becomes when its object is the head ("bows his head": nod).
 HEAD_ACTIONS = {"turn": ("look", None), "raise": ("look", "up"), "lift": ("look", "up"),
+                "lean": ("tilt_head", None),
                 "lower": ("nod", None), "bow": ("nod", None), "move": ("look", None),
                 "shake_head": ("shake_head", None)}
 
@@ -487,8 +507,23 @@ NOUN_PHRASE_STOPS = {"with", "without", "for", "again", "once", "twice", "thrice
                      "himself", "herself", "themselves"}
 # Words that refer back to the previous period ("lowers it", "waves again").
 BACK_REFERENCES = {"it", "them", "again"}
-# Objects between a verb and its particle ("puts it down", "picks something up").
-OBJECT_PRONOUNS = ("it", "them", "something")
+# A clause without a known verb repeats the previous period only when it says so: "again",
+# "does it again", "repeats it", "does the same" (not "opens it" after a walk).
+REPEAT_VERBS = {"repeat", "repeats", "repeated", "repeating"}
+DO_VERBS = {"do", "does", "did", "doing"}
+REPEAT_OBJECTS = {"it", "that", "this", "same", "so"}
+# Particles split from their verb by the object ("puts his hands down", "picks the box up");
+# only arm actions take an object between (not "gets the kids up").
+SPLIT_PARTICLES = ("up", "down", "out")
+# Words that open a clause without a verb ("..., then on his right foot"): no phrase of its own.
+PREPOSITIONS = {"on", "in", "at", "with", "by", "for", "from", "to", "into", "onto", "over",
+                "under", "behind", "toward", "towards", "across", "through", "like", "of",
+                "off", "without", "up", "down", "using", "near", "around"}
+# Possessives folded to "the" in the user's own words kept on a part ("rubs his hands" ->
+# "rubs the hands"), as the captions say "the left hand".
+POSSESSIVES = {"his", "her", "their", "its", "my", "your", "our"}
+# "his back" is the torso ("arches his back"); a bare "back" is a direction ("walks back").
+BACK_NOUN = "back"
 # Pronouns after "as" that make it a simultaneity marker ("waves as he walks").
 AS_SUBJECTS = {"he", "she", "they", "it", "the", "his", "her", "their", "someone"}
 # Adverbs kept with the verb that follows them in a period's text ("slowly turns").
@@ -504,6 +539,49 @@ STATE_WORDS = {"raised": "hold_raised", "up": "hold_raised", "lifted": "hold_rai
                "stretched": "hold_out", "extended": "hold_out",
                "crossed": "cross_arms", "folded": "cross_arms"}
 STATE_EXTENSIONS = ("out", "forward", "outward", "wide")  # "stretched out"
+# Verbs that put the hands somewhere and keep them there ("puts his hands on his hips").
+POSE_VERBS = {"put", "puts", "putting", "place", "places", "placing", "rest", "rests",
+              "resting", "tuck", "tucks", "tucking", "stick", "sticks", "hide", "hides"}
+# Where arms point, after "raises", "stretches", "holds ... " (owner words such as "his",
+# "the" are skipped when matching: "out to his sides" = "out to sides"). The direction text
+# goes into the action's template; raise implies "up" (IMPLIED_DIRECTIONS).
+ARM_DIRECTIONS = {
+    "out to sides": "out to the sides", "out to side": "out to the sides",
+    "to sides": "out to the sides", "to side": "out to the sides", "sideways": "out to the sides",
+    "out sideways": "out to the sides", "outward": "out to the sides",
+    "outwards": "out to the sides", "out wide": "out to the sides", "wide": "out to the sides",
+    "wide open": "out to the sides", "apart": "out to the sides", "wide apart":
+    "out to the sides", "horizontally": "out to the sides", "out horizontally":
+    "out to the sides",
+    "forward": "forward", "forwards": "forward", "in front": "forward", "out in front":
+    "forward", "straight ahead": "forward", "ahead": "forward", "straight out": "forward",
+    "straight forward": "forward", "out forward": "forward", "in front of him": "forward",
+    "in front of her": "forward", "in front of them": "forward", "in front of body": "forward",
+    "up": "up", "upward": "up", "upwards": "up", "straight up": "up", "overhead": "up",
+    "above head": "up", "over head": "up", "high": "up", "up high": "up", "in air": "up",
+    "into air": "up", "up in air": "up", "skyward": "up",
+    "down": "down", "downward": "down", "downwards": "down",
+    "behind back": "behind the back", "behind": "behind the back",
+    "back": "backward", "backward": "backward", "backwards": "backward",
+    "out": "out",
+}
+# Where hands rest in a held pose (owner words skipped as above): "keeps {the_hand} ...".
+HAND_PLACES = {
+    "in pockets": "in the pockets", "in pocket": "in the pockets",
+    "on hips": "on the hips", "on hip": "on the hips", "on waist": "on the hips",
+    "behind back": "behind the back", "behind head": "behind the head",
+    "on head": "on the head", "on knees": "on the knees",
+}
+# Owner words skipped inside those phrases.
+PHRASE_OWNERS = {"his", "her", "their", "its", "the", "my", "your", "both", "each"}
+# A held arm direction -> the held-pose action (None: the arms stay down, idle).
+HOLD_OF_DIRECTION = {"up": "hold_raised", "forward": "hold_out", "down": None}
+# Directions an action already says ("raises his hands up": "raises both hands").
+IMPLIED_DIRECTIONS = {"raise": "up", "lower": "down"}
+# Arm actions whose template takes an ARM_DIRECTIONS text.
+ARM_DIRECTION_ACTIONS = ("raise", "stretch", "move_limb", "hold_arms")
+# Plural places said of one arm ("holds the left arm out to the side").
+ONE_SIDE_FORMS = {"the sides": "the side", "the pockets": "the pocket", "the hips": "the hip"}
 HEAD_STATES = ("down", "up")                              # "with his head down": a look
 NEGATORS = {"not", "never", "no"}
 # Verbs after "without"/"not" that force the part named idle ("without moving his arms").
@@ -546,6 +624,15 @@ MARKERS = sorted([
     ((",",), "comma"), (("before",), "before"), (("after",), "after"),
     ((".",), "stop"), (("!",), "stop"), (("?",), "stop"), ((";",), "stop"),
 ], key=lambda m: -len(m[0]))
+
+
+def one_side(text, side):
+    """A direction or place said of one arm: "out to the sides" -> "out to the side" for
+    side "left"/"right"; unchanged for "both" or None."""
+    if side in ("left", "right"):
+        for plural, single in ONE_SIDE_FORMS.items():
+            text = text.replace(plural, single)
+    return text
 
 
 def side_noun(side, noun):
