@@ -21,14 +21,26 @@ push, pull, drag) with a path add a walk while the arms keep their hold; "stomps
 door" is a walk. A held state ("with both arms stretched out", ", head down", "holds it up":
 "it" is the limb just named) is an action of its own that joins the period it is said in.
 
+Parts named by words (issue 16): a clause the rules cannot map goes only to the parts its body
+nouns name, in the user's words ("taps his right foot": the right leg; "rotates his wrists":
+both arms, also when the verb is known but its object is a part it does not move); only a
+clause that names no part, after a sequence marker or an arrival, is the whole body's.
+Directions stay with the arm (vocabulary ARM_DIRECTIONS: "out to the sides", "forward", "up",
+"behind the back"); held poses ("with his hands in his pockets", "holds the arms out
+sideways") are state actions of their period. A walk to a goal ("walks up to the table",
+"approaches the stage") ends its period at an "and". An explicit side wins over a verb's
+default ("greets her with a wave of the left hand": one left-hand wave). Split particles
+("puts his hands down") are one verb; "it" is the part named last ("lifts his right leg,
+then puts it down"); an unknown verb on "it" repeats nothing ("opens it" after a walk).
+
 Style, strongest first: a style word (adjective, adverb, "like a ..."; hyphenated words such
 as "self-assured" included), then who moves (vocabulary STYLE_SUBJECTS before the clause's
 verb: "a child hops" is childish, "picks up a child" is not), then a style-laden gait verb
 (vocabulary SYNONYM_STYLE: "struts" -> proud; only as locomotion, "stomps his foot" is none).
 
 Input over MAX_CHARS characters is cut at the last clause boundary before the limit; periods
-beyond MAX_PERIODS are dropped (core.text.schema). Text with no known action gives every part
-the text itself (LGTM's fallback for captions without part annotations).
+beyond MAX_PERIODS are dropped (core.text.schema). Text with no known action and no body part
+gives every part the text itself (LGTM's fallback for captions without part annotations).
 """
 from ..skeleton import PARTS
 from . import vocabulary as V
