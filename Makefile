@@ -7,7 +7,7 @@ DATA ?= ../shared/datasets/bandai-namco-research-motion
 CACHE ?= $(HOME)/.cache/text2motion
 BIN := $(VENV)/bin/python
 
-.PHONY: setup setup-train test demo extension dataset evaluators train bench clean
+.PHONY: setup setup-train test demo extension dataset evaluators train bench clean browser
 
 setup: $(VENV)/.stamp $(VENV50)/.stamp
 
@@ -31,6 +31,11 @@ $(VENVTRAIN)/.stamp: requirements/train.txt
 
 test: setup
 	$(BIN) -m pytest -q tests
+
+# Headless Chromium for the batch gallery test (Debian's package; root or sudo for apt).
+browser:
+	command -v chromium >/dev/null || { apt-get update -q && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; }
 
 extension: setup
 	$(BIN) tools/build_extension.py --out dist --split-platforms

@@ -23,14 +23,15 @@ import numpy as np
 from . import compat
 from .action_io import motion_to_action
 from .armature import create_armature
+from ..core.batch.jobs import CAMERAS
 from .body import add_body, material
 
-CAMERAS = ("follow", "front", "side")
 # Camera position relative to the pelvis' smoothed ground track, for a 1.75 m figure that starts
 # facing -Y (its front): follow = three-quarter view from the front-right (the demo's), front =
 # straight at its face, side = from its left (+X). All of them move with the pelvis.
 _CAMERA_OFFSETS = {"follow": (1.2, -5.6, 0.35), "front": (0.0, -5.8, 0.35),
                    "side": (5.8, 0.0, 0.35)}
+assert set(_CAMERA_OFFSETS) == set(CAMERAS)
 GROUND = ((0.42, 0.44, 0.42, 1.0), (0.30, 0.32, 0.30, 1.0))     # checker squares, 1 m
 PATH_COLOUR = (0.95, 0.85, 0.2, 1.0)
 SKY = (0.55, 0.61, 0.69)

@@ -23,7 +23,7 @@ from ..errors import MotionError
 OUTPUTS = ("npz", "bvh", "fbx", "glb", "blend", "mp4", "png")
 RENDERED = ("mp4", "png")              # need the bpy render stage
 SCENE_OUTPUTS = ("fbx", "glb", "blend")  # need a bpy scene, not a render
-CAMERAS = ("follow", "front", "side")  # addon/preview.py draws them; kept in step by a test
+CAMERAS = ("follow", "front", "side")  # where addon/preview.py puts the camera
 
 # field -> (default, kind). Kinds: text, number, integer, bool, parts, list, size, any.
 FIELDS = {
