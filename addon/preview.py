@@ -24,6 +24,7 @@ from . import compat
 from .action_io import motion_to_action
 from .armature import create_armature
 from ..core.batch.jobs import CAMERAS
+from ..core.batch.png import to_bytes, write_png
 from .body import add_body, material
 
 # Camera position relative to the pelvis' smoothed ground track, for a 1.75 m figure that starts
@@ -212,27 +213,45 @@ def sheet_frames(count, frame_start, frame_end):
     return sorted({int(round(x)) for x in np.linspace(frame_start, frame_end, count)})
 
 
-def contact_sheet(pngs, path, columns=3):
-    """The frames in a grid (row by row, left to right) as one PNG."""
-    tiles = []
-    for p in pngs:
-        img = bpy.data.images.load(str(p))
+def _pixels(path, size=None):
+    """An image file's pixels (H, W, 4) floats, top row first; scaled to `size` (w, h)."""
+    img = bpy.data.images.load(str(path))
+    try:
+        if size is not None and tuple(img.size) != tuple(size):
+            img.scale(*size)
         w, h = img.size
         px = np.empty(w * h * 4, dtype=np.float32)
         img.pixels.foreach_get(px)
+    finally:
         bpy.data.images.remove(img)
-        tiles.append(px.reshape(h, w, 4)[::-1])        # Blender's rows start at the bottom
+    return px.reshape(h, w, 4)[::-1]                    # Blender's rows start at the bottom
+
+
+def contact_sheet(pngs, path, columns=3):
+    """The frames in a grid (row by row, left to right) as one PNG."""
+    tiles = [_pixels(p) for p in pngs]
+    h, w = tiles[0].shape[:2]
     rows = math.ceil(len(tiles) / columns)
     sheet = np.ones((rows * h, columns * w, 4), dtype=np.float32)
     for i, tile in enumerate(tiles):
         r, c = divmod(i, columns)
         sheet[r * h:(r + 1) * h, c * w:(c + 1) * w] = tile
-    img = bpy.data.images.new("contact_sheet", columns * w, rows * h, alpha=False)
-    img.pixels.foreach_set(sheet[::-1].ravel())
-    img.filepath_raw = str(path)
-    img.file_format = 'PNG'
-    img.save()
-    bpy.data.images.remove(img)
+    write_png(path, to_bytes(sheet))
+    return Path(path)
+
+
+def overview(sheets, path, sheet_rows=2, width=720):
+    """The top row of each contact sheet (of `sheet_rows` rows), one under the other, scaled
+    to `width` pixels: many motions in one small picture."""
+    rows = []
+    for p in sheets:
+        img = bpy.data.images.load(str(p))
+        w, h = img.size
+        bpy.data.images.remove(img)
+        scale = width / float(w)
+        px = _pixels(p, (int(width), max(1, int(round(h * scale)))))
+        rows.append(px[:px.shape[0] // sheet_rows])
+    write_png(path, to_bytes(np.concatenate(rows)))
     return Path(path)
 
 

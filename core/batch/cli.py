@@ -28,22 +28,29 @@ def cli_arguments(parser):
 
 
 def cli_run(args):
+    return main_with(args.jobs, args.out, force=args.force, workers=args.workers,
+                     scheduler=args.scheduler)
+
+
+def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
+    """The batch command from Python (tools/demo.py, tools/batch_blender.py): prints progress
+    and the summary, returns the exit status; MotionError for a bad jobs file."""
     from .jobs import load_jobs
     from .progress import Progress
     from .runner import run_batch
-    if args.workers < 1:
-        raise MotionError(f"--workers must be >= 1, got {args.workers}")
-    jobs = [job for job, _ in load_jobs(args.jobs)]          # the whole file, before any work
-    out = Path(args.out)
+    if workers < 1:
+        raise MotionError(f"--workers must be >= 1, got {workers}")
+    jobs = [job for job, _ in load_jobs(jobs_file)]          # the whole file, before any work
+    out = Path(out)
     if out.exists() and not out.is_dir():
         raise MotionError(f"--out {out}: not a folder")
     progress = Progress(len(jobs))
-    where = f"scheduler {args.scheduler}" if args.scheduler else \
-        f"{args.workers} worker{'s' * (args.workers > 1)}"
-    print(f"batch: {len(jobs)} jobs from {args.jobs} into {out} ({where})", file=sys.stderr)
+    where = f"scheduler {scheduler}" if scheduler else \
+        f"{workers} worker{'s' * (workers > 1)}"
+    print(f"batch: {len(jobs)} jobs from {jobs_file} into {out} ({where})", file=sys.stderr)
     try:
-        results = run_batch(jobs, out, workers=args.workers, scheduler=args.scheduler,
-                            force=args.force, progress=progress, jobs_file=args.jobs)
+        results = run_batch(jobs, out, workers=workers, scheduler=scheduler, force=force,
+                            progress=progress, jobs_file=jobs_file)
     except KeyboardInterrupt:
         progress.close()
         print(f"interrupted: {progress.summary()}; run the same command again to finish the "
