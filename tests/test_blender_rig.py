@@ -1,0 +1,164 @@
+"""Apply to Rig, Retarget Armature and Export in real Blender (bpy 4.5 and 5.0, the built zip):
+a real clip on the SMPL armature applied to the bundled Rigify's human meta-rig, a Mixamo-named
+Y-up centimetre rig and a UE5-named A-pose rig with rolls; directions, toes, flips, exports
+re-imported, bad input (tests/blender_scripts/rig_check.py does the Blender side)."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, bandai_files
+from core import retarget as R
+from core.motion import save_npz
+from core.rigapply import _next_mapped
+from core.skeleton import JOINT_INDEX, JOINTS, TOES
+
+sys.path.insert(0, str(ROOT / "tools"))
+import build_extension  # noqa: E402
+
+PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
+SCRIPT = ROOT / "tests" / "blender_scripts" / "rig_check.py"
+TARGETS = ("rigify_metarig", "mixamo", "ue5_a_pose")
+I = JOINT_INDEX
+
+
+@pytest.fixture(scope="session")
+def rig_zip(tmp_path_factory):
+    zips = build_extension.build(tmp_path_factory.mktemp("rigdist"))
+    assert len(zips) == 1
+    return zips[0]
+
+
+@pytest.fixture(scope="session")
+def clips(tmp_path_factory, data_dir):
+    """A real walk (90 frames) and 10 s of real motion, retargeted from Bandai BVH files."""
+    d = tmp_path_factory.mktemp("rigclips")
+    walk = R.retarget_bvh(bandai_files(2, "walk")[0]).slice(0, 90)
+    save_npz(walk, d / "walk.npz")
+    long = R.retarget_bvh(bandai_files(1, "dance-short")[0])
+    assert long.num_frames >= 300 and long.fps == 30.0
+    save_npz(long.slice(0, 300), d / "ten_seconds.npz")
+    return d / "walk.npz", d / "ten_seconds.npz"
+
+
+@pytest.fixture(scope="session", params=sorted(PYTHONS))
+def rig_run(request, rig_zip, clips, tmp_path_factory):
+    python = PYTHONS[request.param]
+    if not python.exists():
+        pytest.skip(f"{python} missing (run `make setup`)")
+    out = tmp_path_factory.mktemp(f"rig{request.param}")
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
+    r = subprocess.run([str(python), str(SCRIPT), str(rig_zip), str(clips[0]), str(clips[1]),
+                        str(out)], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    result = json.loads((out / "result.json").read_text())
+    assert result["blender"].startswith(request.param)
+    return result, dict(np.load(out / "rig_arrays.npz"))
+
+
+def test_operators_and_panel_register(rig_run):
+    result, _ = rig_run
+    assert result["enabled"] and all(result["registered"].values()), result["registered"]
+    assert result["scene_prop"]
+
+
+def direction_errors(smpl, rig, present):
+    """Degrees (T, joints) between each mapped bone (head -> next mapped bone's head) and the
+    SMPL bone between the same joints, world space."""
+    idx = {j: (present.index(j) if j in present else None) for j in JOINTS}
+    out = {}
+    for j in present:
+        n = _next_mapped(I[j], idx)
+        if n is None:
+            continue
+        u = rig[:, idx[JOINTS[n]]] - rig[:, idx[j]]
+        v = smpl[:, n] - smpl[:, I[j]]
+        cos = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
+        out[j] = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return out
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_apply_to_rig_follows_the_smpl_bones(rig_run, target):
+    result, arrays = rig_run
+    info = result["apply"][target]
+    assert info["status"] == ["FINISHED"], info
+    assert info["new_actions"] == 1 and info["rest_unchanged"]
+    assert info["flips"] == 0 and info["keyed_bones"] >= 15
+    errs = direction_errors(arrays["smpl"], arrays[target], info["present"])
+    assert len(errs) >= 15
+    worst = max(float(e.max()) for e in errs.values())
+    assert worst < 3.0, {j: float(e.max()) for j, e in errs.items()}
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_toes_on_the_floor_where_the_smpl_toes_are(rig_run, target):
+    result, arrays = rig_run
+    info = result["apply"][target]
+    present = info["present"]
+    smpl = arrays["smpl"][:, list(TOES), 2]
+    if all(f"{s}_foot" in present for s in ("left", "right")):
+        rig = arrays[target][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2]
+    else:                       # a toe-less foot: its tail stands in for the toe
+        rig = arrays[target + "_ankle_tails"][:, :, 2]
+    contact = smpl < 0.02
+    assert contact.sum() > 10
+    assert np.abs(rig - smpl)[contact].max() < 0.02
+
+
+def test_auto_mapping_per_rig(rig_run):
+    result, _ = rig_run
+    m = result["apply"]
+    assert m["mixamo"]["mapping"]["left_collar"] == "mixamorig:LeftShoulder"
+    assert m["mixamo"]["mapping"]["left_shoulder"] == "mixamorig:LeftArm"
+    assert m["ue5_a_pose"]["mapping"]["spine3"] == "spine_05"
+    assert m["ue5_a_pose"]["mapping"]["left_wrist"] == "hand_l"
+    meta = m["rigify_metarig"]["mapping"]
+    assert meta["pelvis"] == "spine" and meta["left_hip"] == "thigh.L"
+    assert meta["left_collar"] == "shoulder.L" and meta["left_shoulder"] == "upper_arm.L"
+    assert meta["left_foot"] == "toe.L" and meta["head"] == "spine.006"
+
+
+def test_ten_second_action_applies_within_a_second(rig_run):
+    result, _ = rig_run
+    assert result["long_apply"][0] == ["FINISHED"]
+    assert result["long_seconds"] < 1.0, result["long_seconds"]
+
+
+def test_scene_armature_retargets_back_onto_smpl(rig_run):
+    result, arrays = rig_run
+    assert result["retarget_armature"][0] == ["FINISHED"], result["retarget_armature"]
+    d = np.linalg.norm(arrays["smpl_back"] - arrays["smpl"], axis=-1)
+    assert d.mean() < 0.02, d.mean()
+
+
+@pytest.mark.parametrize("rig", ["mixamo", "ue5_a_pose", "smpl"])
+@pytest.mark.parametrize("ext", [".fbx", ".glb"])
+def test_exports_reimport_with_the_same_motion(rig_run, rig, ext):
+    result, _ = rig_run
+    info = result["export"][rig + ext]
+    assert info["status"] == ["FINISHED"] and info["exists"], info
+    assert info["imported"] == 1 and info["bones_kept"] == 1.0, info
+    assert info["shift"] == 0 and info["max_err_m"] < 0.01, info
+
+
+@pytest.mark.parametrize("rig", ["ue5_a_pose", "smpl"])
+@pytest.mark.parametrize("ext", [".npz", ".bvh"])
+def test_exports_as_smpl(rig_run, rig, ext):
+    info = rig_run[0]["export"][rig + ext]
+    assert info["status"] == ["FINISHED"] and info["exists"], info
+
+
+@pytest.mark.parametrize("case,words", [
+    ("snake", ["two leg chains"]), ("one_arm", ["not found: right arm"]),
+    ("bad_map", ["left_elbow ('forearm_l' not found)", "head ('skull' not found)"]),
+    ("no_target", ["no object named 'Nope'"]), ("export_ext", [".npz, .bvh, .fbx, .glb"])])
+def test_bad_input_is_one_report_and_changes_nothing(rig_run, case, words):
+    bad = rig_run[0]["bad"][case]
+    assert bad["status"] == "RuntimeError" and bad["unchanged"], bad
+    assert "\n" not in bad["message"]
+    for w in words:
+        assert w in bad["message"], bad["message"]
