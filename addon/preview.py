@@ -7,7 +7,7 @@ and tools/batch_blender.py.
     preview.stage(motion, camera="follow", trajectory=None)
     preview.setup_render((320, 240), motion.fps, note='"a person waves"  seed 0')
     preview.render_mp4("x.mp4")                      # every frame, H.264 (Blender's FFmpeg)
-    pngs = preview.render_stills(folder, preview.sheet_frames(6, 1, motion.num_frames))
+    pngs = preview.render_stills(folder, 6)         # 6 frames spread over the motion
     preview.contact_sheet(pngs, "sheet.png", columns=3)
     preview.save_blend("x.blend")
 
@@ -191,26 +191,26 @@ def render_mp4(path):
     return Path(path)
 
 
-def render_stills(folder, frames):
-    """The given scene frames as folder/frame_NNNN.png; returns the paths."""
+def render_stills(folder, count):
+    """`count` frames spread evenly from the scene's first frame, as folder/frame_NNNN.png, in
+    one animation render (frame_step): one render start instead of one per frame, which at
+    preview sizes costs more than the frame itself. Returns the paths."""
     scene = bpy.context.scene
     r = scene.render
+    a, b = scene.frame_start, scene.frame_end
+    step = max(1, (b - a) // max(1, count - 1))
+    frames = list(range(a, b + 1, step))[:count]
     r.image_settings.file_format = 'PNG'
     r.image_settings.color_mode = 'RGB'
     r.image_settings.compression = 0           # read back at once: speed over size
-    paths = []
-    for f in frames:
-        scene.frame_set(f)
-        r.filepath = str(Path(folder) / f"frame_{f:04d}.png")
-        bpy.ops.render.render(write_still=True)
-        paths.append(Path(r.filepath))
-    return paths
-
-
-def sheet_frames(count, frame_start, frame_end):
-    """`count` scene frames spread over the range, first and last included."""
-    count = max(1, min(count, frame_end - frame_start + 1))
-    return sorted({int(round(x)) for x in np.linspace(frame_start, frame_end, count)})
+    r.filepath = str(Path(folder) / "frame_####")
+    r.use_file_extension = True
+    scene.frame_step, scene.frame_end = step, frames[-1]
+    try:
+        bpy.ops.render.render(animation=True)
+    finally:
+        scene.frame_step, scene.frame_end = 1, b
+    return [Path(folder) / f"frame_{f:04d}.png" for f in frames]
 
 
 def _pixels(path, size=None):

@@ -106,3 +106,39 @@ def test_add_body_in_blender(tmp_path):
     assert not out["moved_right"]                      # bending the left arm moves only it
     assert set(out["moved_groups"]) <= {"left_shoulder", "left_elbow", "left_wrist"}
     assert out["materials"] == [f"body_{s}" for s in SIDES]
+
+
+OPERATOR_CHECK = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1] + "/tools")
+from extension_loader import load_extension
+import bpy
+ext = load_extension()
+bpy.ops.wm.read_factory_settings(use_empty=True)
+ext.register()
+out = {}
+try:
+    bpy.ops.motion.add_body()
+except RuntimeError as e:                      # an ERROR report raises in a script
+    out["no_armature"] = str(e)
+out["objects_before"] = sorted(o.name for o in bpy.data.objects)
+bpy.ops.motion.create_armature(name="Hero", height=1.9)
+out["result"] = sorted(bpy.ops.motion.add_body(armature="Hero"))
+body = bpy.data.objects["Hero_Body"]
+out["parent"] = body.parent.name
+out["groups"] = len(body.vertex_groups)
+ext.unregister()
+print(json.dumps(out))
+"""
+
+
+def test_add_body_operator(tmp_path):
+    """bpy.ops.motion.add_body on the registered extension: needs an SMPL armature."""
+    script = tmp_path / "op.py"
+    script.write_text(OPERATOR_CHECK)
+    r = subprocess.run([str(PYTHON), str(script), str(ROOT)], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert "SMPL armature" in out["no_armature"] and out["objects_before"] == []
+    assert out["result"] == ["FINISHED"] and out["parent"] == "Hero" and out["groups"] == 22

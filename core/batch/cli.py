@@ -32,6 +32,14 @@ def cli_run(args):
                      scheduler=args.scheduler)
 
 
+def stage_means(results):
+    """Mean seconds per stage over the jobs that ran (skipped and failed ones left out)."""
+    done = [r["stages"] for r in results if r["status"] == "done"]
+    names = [k for k in ("generate", "files", "body", "render", "sheet", "export")
+             if any(k in d for d in done)]
+    return {k: sum(d.get(k, 0.0) for d in done) / len(done) for k in names}
+
+
 def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
     """The batch command from Python (tools/demo.py, tools/batch_blender.py): prints progress
     and the summary, returns the exit status; MotionError for a bad jobs file."""
@@ -58,6 +66,10 @@ def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
         return 130
     progress.close()
     print(f"batch: {progress.summary()}", file=sys.stderr)
+    stages = stage_means(results)
+    if stages:
+        print("  per job: " + ", ".join(f"{k} {v:.2f} s" for k, v in stages.items()),
+              file=sys.stderr)
     for r in results:
         if r["status"] == "failed":
             print(f"  failed: {r['name']}: {r['reason']}", file=sys.stderr)

@@ -93,8 +93,7 @@ def _preview_take(job, motion, stem, staging, stages, report):
         frames.mkdir()
 
         def sheet():
-            pngs = preview.render_stills(frames, preview.sheet_frames(
-                SHEET_FRAMES, 1, motion.num_frames))
+            pngs = preview.render_stills(frames, SHEET_FRAMES)
             preview.contact_sheet(pngs, staging / f"{stem}.png", columns=SHEET_COLUMNS)
         timed("sheet", sheet)
     if outputs & {"blend", "fbx", "glb"}:
