@@ -24,6 +24,8 @@ from .skeleton import JOINT_INDEX, JOINTS, NUM_JOINTS, PARENTS, TOES, children
 from .skeleton import rest_positions as smpl_rest_positions
 
 I = JOINT_INDEX
+# Y-up file frame -> Blender's Z-up, as its BVH and FBX importers convert (core.bvh's too).
+FILE_FRAME = Q.from_axis_angle([1.0, 0.0, 0.0], np.pi / 2)
 
 
 @dataclass
@@ -48,26 +50,36 @@ class _Named:
         self.names, self.parents, self.path = names, parents, path
 
 
-def up_rotation(points, names=None):
+def up_rotation(points, names=None, posed=None):
     """Quaternion turning armature space so the figure stands along +Z: the axis from the
-    feet to the head where names tell them (classify), else the axis of largest extent,
-    pointing from the legs (few joints) towards the upper body (most joints)."""
+    feet to the head where names tell them (classify) and the rest stands clearly upright,
+    else that axis in the posed frames (posed: (T, B, 3); a rest that is no standing figure,
+    as Bandai's), else the axis of largest extent, pointing from the legs (few joints)
+    towards the upper body (most joints)."""
     if names is not None:
         roles = [classify(n) for n in names[:len(points)]]
         head = [k for k, (s, r, h) in enumerate(roles) if r == "head" and not s and not h]
         feet = [k for k, (s, r, h) in enumerate(roles) if r in ("ankle", "toe") and s and not h]
         if head and feet:
             d = points[head[0]] - points[feet].mean(axis=0)
-            k = int(np.argmax(np.abs(d)))
-            up = np.zeros(3)
-            up[k] = np.sign(d[k])
-            return Q.between(up, np.array([0.0, 0.0, 1.0]))
+            a = np.sort(np.abs(d))
+            lying = a[2] < 2.0 * a[1] or int(np.argmax(np.abs(d))) == 0   # X is no up axis
+            if lying and posed is not None:
+                d = np.median(posed[:, head[0]] - posed[:, feet].mean(axis=1), axis=0)
+            return _axis_to_z(d)
     ext = np.ptp(points, axis=0)
     k = int(np.argmax(ext))
     mid = 0.5 * (points[:, k].max() + points[:, k].min())
-    sign = 1.0 if points[:, k].mean() >= mid else -1.0
+    d = np.zeros(3)
+    d[k] = 1.0 if points[:, k].mean() >= mid else -1.0
+    return _axis_to_z(d)
+
+
+def _axis_to_z(d):
+    """The quarter turn taking the dominant axis of d to +Z."""
+    k = int(np.argmax(np.abs(d)))
     up = np.zeros(3)
-    up[k] = sign
+    up[k] = np.sign(d[k])
     return Q.between(up, np.array([0.0, 0.0, 1.0]))
 
 
@@ -272,7 +284,7 @@ def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
     posed bone in armature space (pose_bone.matrix), tails (T, B, 3) for the leaf bones' tips
     (optional). The same retargeting as a BVH: world joints, rest calibration."""
     names, parents, points, leaves = rig.tipped()
-    up = up_rotation(points[:len(rig.names)], names)
+    up = up_rotation(points[:len(rig.names)], names, heads)
     rest_pts = Q.rotate(up, points)
     named = _Named(names, parents, rig.path)
     preset, idx = resolve_mapping(named, mapping, rest=rest_pts)
@@ -282,12 +294,16 @@ def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
                                                                    rotations.shape)),
                                  np.broadcast_to(rig.tails - rig.heads, heads.shape))
     pos = np.concatenate([heads, tails[:, leaves]], axis=1)
-    rot = np.concatenate([rotations, rotations[:, leaves]], axis=1)
-    U = np.broadcast_to(up, rot.shape)
-    pos = Q.rotate(U, pos)
-    rot = Q.mul(U, rot)
-    rest_rot = Q.mul(np.broadcast_to(up, (len(names), 4)),
-                     np.concatenate([rig.rotations, rig.rotations[leaves]]))
+    # Orientations as a BVH's joint frames: relative to the rest, times the file frame that
+    # Blender's BVH / FBX importers turn Y-up files by (a quarter about X). Stored preset
+    # calibrations (Bandai) then hold for an imported clip; rest calibration is unaffected.
+    rel = Q.mul(rotations, np.broadcast_to(Q.conj(rig.rotations), rotations.shape))
+    rel = np.concatenate([rel, rel[:, leaves]], axis=1)
+    file_frame = Q.mul(up, FILE_FRAME)
+    pos = Q.rotate(np.broadcast_to(up, rel.shape), pos)
+    rot = Q.mul(Q.mul(np.broadcast_to(up, rel.shape), rel),
+                np.broadcast_to(FILE_FRAME, rel.shape))
+    rest_rot = np.tile(file_frame, (len(names), 1))
     meta = {"source_armature": rig.path, "mapping": preset}
     return retarget_joints(pos, rot, (rest_pts, rest_rot), idx, preset, fps, None, meta,
                            rig.path)

@@ -12,7 +12,7 @@ import pytest
 
 from conftest import ROOT, bandai_files
 from core import retarget as R
-from core.motion import save_npz
+from core.motion import load_npz, save_npz
 from core.rigapply import _next_mapped
 from core.skeleton import JOINT_INDEX, JOINTS, TOES
 
@@ -41,7 +41,11 @@ def clips(tmp_path_factory, data_dir):
     long = R.retarget_bvh(bandai_files(1, "dance-short")[0])
     assert long.num_frames >= 300 and long.fps == 30.0
     save_npz(long.slice(0, 300), d / "ten_seconds.npz")
-    return d / "walk.npz", d / "ten_seconds.npz"
+    import lzma
+    real = d / "real_walk.bvh"
+    real.write_text(lzma.open(bandai_files(2, "walk")[1], "rt").read())
+    save_npz(R.retarget_bvh(real), d / "real_walk.npz")
+    return d / "walk.npz", d / "ten_seconds.npz", real, d / "real_walk.npz"
 
 
 @pytest.fixture(scope="session", params=sorted(PYTHONS))
@@ -52,7 +56,8 @@ def rig_run(request, rig_zip, clips, tmp_path_factory):
     out = tmp_path_factory.mktemp(f"rig{request.param}")
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
     r = subprocess.run([str(python), str(SCRIPT), str(rig_zip), str(clips[0]), str(clips[1]),
-                        str(out)], env=env, capture_output=True, text=True, timeout=600)
+                        str(out), str(clips[2])], env=env, capture_output=True, text=True,
+                       timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     result = json.loads((out / "result.json").read_text())
     assert result["blender"].startswith(request.param)
@@ -133,6 +138,19 @@ def test_scene_armature_retargets_back_onto_smpl(rig_run):
     assert result["retarget_armature"][0] == ["FINISHED"], result["retarget_armature"]
     d = np.linalg.norm(arrays["smpl_back"] - arrays["smpl"], axis=-1)
     assert d.mean() < 0.02, d.mean()
+
+
+def test_real_bvh_imported_by_blender_retargets_like_core(rig_run, clips):
+    """A real Bandai clip through Blender's own BVH importer, then retarget_armature: the
+    same SMPL motion as core's retarget of the file (preset mapping, stored calibration)."""
+    result, arrays = rig_run
+    assert result["bvh_scene"][0] == ["FINISHED"], result["bvh_scene"]
+    assert result["bvh_scene_mapping"] == "bandai"
+    ref = load_npz(clips[3]).positions()
+    got = arrays["smpl_from_bvh"]
+    assert got.shape == ref.shape
+    d = np.linalg.norm(got - ref, axis=-1)
+    assert d.mean() < 0.01 and d.max() < 0.03, (d.mean(), d.max())
 
 
 @pytest.mark.parametrize("rig", ["mixamo", "ue5_a_pose", "smpl"])

@@ -1,6 +1,6 @@
 """Run inside bpy (background) by tests/test_blender_rig.py, never by pytest itself.
 
-    BLENDER_USER_RESOURCES=EMPTY_DIR python rig_check.py ZIP MOTION.npz LONG.npz OUT_DIR
+    BLENDER_USER_RESOURCES=EMPTY_DIR python rig_check.py ZIP MOTION.npz LONG.npz OUT_DIR REAL.bvh
 
 Installs the extension zip, builds target rigs (the bundled Rigify's human meta-rig, a
 Mixamo-named Y-up centimetre rig placed as an FBX import places it, a UE5-named A-pose rig with
@@ -19,7 +19,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-ZIP, NPZ, LONG_NPZ, OUT = sys.argv[1:5]
+ZIP, NPZ, LONG_NPZ, OUT, REAL_BVH = sys.argv[1:6]
 MODULE = "bl_ext.user_default.text2motion"
 result = {"blender": bpy.app.version_string}
 
@@ -265,6 +265,25 @@ result["retarget_armature"] = call(bpy.ops.motion.retarget_armature, source="UE5
 back = bpy.data.objects.get("SMPL_back")
 if back is not None:
     arrays["smpl_back"] = world_heads(back, JOINTS)
+
+# A real BVH through Blender's own importer, then onto SMPL from the scene armature.
+old = set(bpy.data.objects)
+bpy.ops.import_anim.bvh(filepath=REAL_BVH, update_scene_fps=True, update_scene_duration=True)
+imported = [o for o in bpy.data.objects if o not in old and o.type == 'ARMATURE'][0]
+result["bvh_scene"] = call(bpy.ops.motion.retarget_armature, source=imported.name,
+                           name="SMPL_bvh")
+bvh_smpl = bpy.data.objects.get("SMPL_bvh")
+if bvh_smpl is not None:
+    result["bvh_scene_mapping"] = bvh_smpl.animation_data.action.get("motion_mapping")
+    keep = frames
+    lo, hi = bvh_smpl.animation_data.action.frame_range
+    frames = list(range(int(lo), int(hi) + 1))
+    arrays["smpl_from_bvh"] = world_heads(bvh_smpl, JOINTS)
+    frames = keep
+scene.frame_start, scene.frame_end = frames[0], frames[-1]
+for o in (imported, bvh_smpl):
+    if o is not None:
+        bpy.data.objects.remove(o)
 
 # ---- export and re-import ------------------------------------------------------------------
 result["export"] = {}
