@@ -3,6 +3,8 @@
     python tools/retarget_quality.py [--data DIR] [--per-content 3]   quality table (a sample)
     python tools/retarget_quality.py --all [--jobs 2]                 parse + retarget every file
     python tools/retarget_quality.py --calibrate [--per-content 5]    print BANDAI_CALIBRATION
+    python tools/retarget_quality.py --rigs                           auto mapping per rig kind
+    python tools/retarget_quality.py --blender                        apply_to_rig in bpy 4.5/5.0
 
 Columns (core.retarget.quality): angle between source limb bones and SMPL bones (mean over
 all; the worst bone's mean; the worst frame), worst toe-height difference on source contact
@@ -109,6 +111,129 @@ def calibrate(files):
     print("}")
 
 
+def rig_kinds():
+    """--map auto on the rig kinds the tests build (tests/test_retarget_auto.py): mapping,
+    joints found / interpolated, joint error against the known SMPL motion."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    import test_retarget_auto as A
+    from test_retarget import _motion, _rig
+    from core.skeleton import JOINTS as J
+    from core.bvh import Bvh
+    import tempfile
+    kinds = []
+    m = _motion(still=("spine1", "spine2", "neck"))
+    kinds.append(("one spine, no neck, no prefix", m, _rig(m, {**{j: j for j in J},
+                                                              **A.ONE_SPINE},
+                                                           drop=("spine1", "spine2", "neck"))))
+    m = _motion(still=("spine2", "left_foot", "right_foot"))
+    kinds.append(("Biovision names, Y up, cm", m, _rig(m, {**{j: j for j in J}, **A.BIOVISION},
+                                                       cm=True, drop=("spine2", "left_foot",
+                                                                      "right_foot"))))
+    m = _motion()
+    b = A._turn_file(_rig(m, {**{j: j for j in J}, **A.UE}, cm=True),
+                     Q.from_axis_angle([1.0, 0, 0], np.pi / 2))
+    rng = np.random.default_rng(3)
+    for s_, x in (("l", 1), ("r", -1)):
+        b = A._add(b, f"upperarm_twist_01_{s_}", f"upperarm_{s_}", [x * 12, 0, 0], rng)
+        for f in ("index", "middle", "ring"):
+            b = A._add(b, f"{f}_01_{s_}", f"hand_{s_}", [x * 9, 0, 0], rng)
+        b = A._add(b, f"ik_foot_{s_}", "pelvis", [x * 9, 0, -90], rng)
+    kinds.append(("UE names, Z up, cm, fingers/twist/IK", m, b))
+    m = _motion()
+    kinds.append(("CC names, A-pose 45 deg", m, _rig(A._apose(m), {**{j: j for j in J},
+                                                                   **A.CC})))
+    print(f"{'rig kind':40s} {'bones':>5s} {'map':>5s} {'found':>5s} {'interp':>6s} "
+          f"{'mean mm':>8s} {'max mm':>8s} {'ms':>6s}")
+    for label, m, b in kinds:
+        t0 = time.perf_counter()
+        name, idx = R.resolve_mapping(R.with_tips(b), "auto")
+        out = R.retarget(b)
+        ms = 1000 * (time.perf_counter() - t0)
+        d = np.linalg.norm(out.positions() - m.positions(), axis=-1)
+        found = sum(i is not None for i in idx.values())
+        print(f"{label:40s} {len(b.names):5d} {name:>5s} {found:5d} {22 - found:6d} "
+              f"{1000 * d.mean():8.2f} {1000 * d.max():8.2f} {ms:6.0f}")
+    for label, fn in (("snake", A._snake), ("quadruped", A._quadruped), ("one arm", A._one_arm)):
+        try:
+            from core.rigmap import auto_map
+            auto_map(*fn())
+            print(f"{label}: mapped (should have been refused)")
+        except MotionError as e:
+            print(f"{label}: refused: {str(e)[:160]}...")
+    return 0
+
+
+def blender_rigs():
+    """The Blender figures of tests/test_blender_rig.py: runs its bpy script in each bpy and
+    prints per target rig the mapping, direction error, toe error, flips, time, exports."""
+    import json
+    import os
+    import subprocess
+    import tempfile
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "tests"))
+    sys.path.insert(0, str(root / "tools"))
+    import build_extension
+    from conftest import bandai_files
+    from core.motion import load_npz, save_npz
+    from core.rigapply import _next_mapped
+    from core.skeleton import JOINT_INDEX, TOES
+    import lzma
+    tmp = Path(tempfile.mkdtemp(prefix="rig_bench_"))
+    zipf = build_extension.build(tmp / "dist")[0]
+    save_npz(R.retarget_bvh(bandai_files(2, "walk")[0]).slice(0, 90), tmp / "walk.npz")
+    save_npz(R.retarget_bvh(bandai_files(1, "dance-short")[0]).slice(0, 300), tmp / "ten.npz")
+    real = tmp / "real_walk.bvh"
+    real.write_text(lzma.open(bandai_files(2, "walk")[1], "rt").read())
+    ref = R.retarget_bvh(real).positions()
+    for version, py in (("4.5", root / ".venv/bin/python"), ("5.0", root / ".venv50/bin/python")):
+        out = tmp / version
+        out.mkdir()
+        env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "ur"))
+        r = subprocess.run([str(py), str(root / "tests/blender_scripts/rig_check.py"), str(zipf),
+                            str(tmp / "walk.npz"), str(tmp / "ten.npz"), str(out), str(real)],
+                           env=env, capture_output=True, text=True)
+        if r.returncode:
+            print(r.stderr[-2000:])
+            return 1
+        res = json.loads((out / "result.json").read_text())
+        arr = dict(np.load(out / "rig_arrays.npz"))
+        print(f"\nBlender {res['blender']}: 90-frame real walk (Bandai, retargeted) applied")
+        print(f"{'target':16s} {'mapped':>6s} {'dir max deg':>11s} {'dir mean':>9s} "
+              f"{'toe cm':>7s} {'flips':>5s} {'apply s':>8s}")
+        for t, info in res["apply"].items():
+            present = info["present"]
+            idx = {j: (present.index(j) if j in present else None) for j in JOINTS}
+            errs = []
+            for j in present:
+                n = _next_mapped(JOINT_INDEX[j], idx)
+                if n is None:
+                    continue
+                u = arr[t][:, idx[JOINTS[n]]] - arr[t][:, idx[j]]
+                v = arr["smpl"][:, n] - arr["smpl"][:, JOINT_INDEX[j]]
+                c = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
+                errs.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
+            errs = np.array(errs)
+            smpl = arr["smpl"][:, list(TOES), 2]
+            rig = arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2] \
+                if "left_foot" in present else arr[t + "_ankle_tails"][:, :, 2]
+            contact = smpl < 0.02
+            print(f"{t:16s} {len(present):6d} {errs.max():11.4f} {errs.mean():9.4f} "
+                  f"{100 * np.abs(rig - smpl)[contact].max():7.3f} {info['flips']:5d} "
+                  f"{info['seconds']:8.3f}")
+        print(f"10 s action (300 frames) onto the UE5 rig: {res['long_seconds']:.3f} s")
+        d = np.linalg.norm(arr["smpl_back"] - arr["smpl"], axis=-1)
+        print(f"UE5 rig back onto SMPL (retarget_armature): mean {1000 * d.mean():.2f} mm, "
+              f"max {1000 * d.max():.2f} mm")
+        d = np.linalg.norm(arr["smpl_from_bvh"] - ref, axis=-1)
+        print(f"real BVH via Blender's importer -> SMPL vs core retarget: mean "
+              f"{1000 * d.mean():.2f} mm, max {1000 * d.max():.2f} mm")
+        print("re-import max error (mm): " + ", ".join(
+            f"{k} {1000 * v['max_err_m']:.2f}" for k, v in res["export"].items()
+            if "max_err_m" in v))
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=str(DEFAULT_DATA))
@@ -116,7 +241,13 @@ def main():
     ap.add_argument("--all", action="store_true", help="every file (parse speed, full table)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--calibrate", action="store_true")
+    ap.add_argument("--rigs", action="store_true", help="auto mapping per rig kind")
+    ap.add_argument("--blender", action="store_true", help="apply_to_rig figures in bpy")
     args = ap.parse_args()
+    if args.rigs:
+        return rig_kinds()
+    if args.blender:
+        return blender_rigs()
     files = all_files(args.data) if args.all else sample(args.data, args.per_content)
     if not files:
         print(f"error: no .bvh.xz files under {args.data}", file=sys.stderr)
