@@ -13,6 +13,8 @@ from .errors import MotionError
 COMMANDS = {
     "retarget": (".retarget", "retarget a BVH file onto the SMPL skeleton, write a motion .npz"),
     "export-bvh": (".bvh", "write a motion .npz as a BVH file"),
+    "export": (".export", "write a motion .npz as .npz, .bvh, .fbx or .glb (the last two via "
+                          "bpy), optionally applied to your rig"),
     "decompose": (".text.decompose", "split a text into body-part texts and periods"),
     "generate": (".generate.cli", "generate motion from text, part texts, a path, an edit or "
                                   "keyframes"),

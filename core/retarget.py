@@ -575,13 +575,14 @@ def quality(bvh, motion, mapping=None, contact_height=CONTACT_HEIGHT):
     }
 
 
-# ---- CLI: python -m core retarget IN.bvh --out OUT.npz [--map PRESET|MAP.json] [--fps 30] --
+# ---- CLI: python -m core retarget IN.bvh --out OUT.npz [--map auto|PRESET|MAP.json] --
 def cli_arguments(parser):
     parser.add_argument("input", metavar="IN.bvh", help="BVH file (.bvh or .bvh.xz)")
     parser.add_argument("--out", required=True, metavar="OUT.npz", help="motion file to write")
-    parser.add_argument("--map", default=None, metavar="PRESET|MAP.json",
-                        help=f"joint map: a preset ({', '.join(PRESETS)}) or a JSON file "
-                             "{smpl_joint: source_joint}; default: detect from the joint names")
+    parser.add_argument("--map", default="auto", metavar="auto|PRESET|MAP.json",
+                        help=f"joint map: auto (default: a preset whose names all match, else "
+                             f"mapped by names and structure), a preset ({', '.join(PRESETS)}) "
+                             "or a JSON file {smpl_joint: source_joint}")
     parser.add_argument("--fps", type=float, default=None,
                         help="resample to this frame rate (default: the file's)")
     parser.add_argument("--unit", default="auto", choices=["auto", *UNITS],

@@ -151,3 +151,47 @@ def test_bad_targets_are_refused_naming_what_is_missing():
         RA.apply_motion(_motion(3), one_arm)
     with pytest.raises(MotionError, match=r"left_elbow \('forearm_l' not found\)"):
         RA.apply_motion(_motion(3), rig, {**UE, "left_elbow": "forearm_l"})
+
+
+def test_cli_export_npz_bvh_fbx_glb_and_onto_a_rig(tmp_path):
+    """`python -m core export`: .npz / .bvh without bpy; .fbx / .glb through Blender's
+    exporters (this venv's Python has bpy), also with --rig (an FBX rig, the motion applied)."""
+    from core.bvh import read_bvh
+    from core.motion import load_npz, save_npz
+    from test_retarget import _cli
+    m = _motion(20)
+    src = tmp_path / "in.npz"
+    save_npz(m, src)
+    import importlib.util
+    if importlib.util.find_spec("bpy") is None:
+        pytest.skip("this Python has no bpy (run `make setup`)")
+    for name in ("out.npz", "out.bvh", "smpl.fbx", "smpl.glb"):
+        r = _cli("export", src, "--out", tmp_path / name)
+        assert r.returncode == 0, r.stderr[-2000:]
+        assert (tmp_path / name).stat().st_size > 1000
+    np.testing.assert_allclose(load_npz(tmp_path / "out.npz").positions(), m.positions(),
+                               atol=1e-6)
+    assert read_bvh(tmp_path / "out.bvh").num_frames == 20
+    r = _cli("export", src, "--out", tmp_path / "rig.glb", "--rig", tmp_path / "smpl.fbx")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "on smpl.fbx" in r.stdout and (tmp_path / "rig.glb").stat().st_size > 1000
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+@pytest.mark.parametrize("args,word", [
+    (["--out", "x.abc"], "export writes .npz, .bvh, .fbx, .glb"),
+    (["--out", "x.npz", "--rig", "rig.fbx"], "--rig exports the rig itself"),
+    (["--out", "x.fbx", "--rig", "missing.fbx"], "missing.fbx: not found"),
+])
+def test_cli_export_bad_input_is_one_line(tmp_path, args, word):
+    from core.motion import save_npz
+    from test_retarget import _cli
+    src = tmp_path / "in.npz"
+    save_npz(_motion(3), src)
+    args = [str(tmp_path / a) if a.endswith((".abc", ".npz", ".fbx")) else a for a in args]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    r = _cli("export", src, *args)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and word in lines[0], lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
