@@ -94,10 +94,19 @@ def blender_fk(rig, pose):
 
 
 MIXAMO = {j: v for j, v in PRESETS["mixamo"].items()}
+ARP = {"pelvis": "root.x", "spine1": "spine_01.x", "spine2": "spine_02.x",
+       "spine3": "spine_03.x", "neck": "neck.x", "head": "head.x",
+       **{f"{side}_{k}": f"{v}.{side[0]}" for side in ("left", "right") for k, v in (
+           ("hip", "thigh"), ("knee", "leg"), ("ankle", "foot"), ("foot", "toes_01"),
+           ("collar", "shoulder"), ("shoulder", "arm"), ("elbow", "forearm"),
+           ("wrist", "hand"))}}
+SMPLX = {j: j for j in JOINTS}                   # SMPL-X: the SMPL names plus more bones
 RIGS = {
     "mixamo_cm_y_up": dict(names=MIXAMO, y_up=True, unit=100.0, extras=False),
     "ue5_a_pose_rolls": dict(names=UE, apose=45.0, rolls=7),
     "cc_tall_rolls": dict(names=CC, rolls=3, height=1.2),
+    "auto_rig_pro": dict(names=ARP, rolls=11),
+    "smplx_extras": dict(names=SMPLX, extras=True),
 }
 
 
@@ -134,7 +143,7 @@ def test_animated_rig_reads_back_onto_smpl(kind):
     pose = RA.apply_motion(m, rig, "auto")
     heads, rots = blender_fk(rig, pose)
     back = RA.pose_to_smpl(rig, heads, rots, 30.0)
-    assert back.meta["mapping"] in ("auto", "mixamo") and back.num_frames == 40
+    assert back.meta["mapping"] in ("auto", "mixamo", "smpl") and back.num_frames == 40
     d = np.linalg.norm(back.positions() - m.positions(), axis=-1)
     assert d.mean() < 0.02, d.mean()              # the root is scaled back by leg length
 
