@@ -41,7 +41,10 @@ def test_onnx_matches_the_torch_model_it_was_exported_from():
                                "text_null", "text_period")}
     out = model.run(feeds)
     assert out.shape == z["x0"].shape
-    assert np.abs(out - z["x0"]).max() < 1e-3
+    # int8 weight storage (models/training/quantize.py): measured max 0.013, mean 0.0021 of
+    # outputs whose mean size is 0.22; a wrong or mis-exported network is off by O(1)
+    err = np.abs(out - z["x0"])
+    assert err.max() < 0.03 and err.mean() < 0.004, (err.max(), err.mean())
 
 
 def test_config_is_the_source_of_rate_and_sizes():

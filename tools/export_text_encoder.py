@@ -34,6 +34,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
 from core.paths import TEXT_ENCODER_DIR  # noqa: E402
 from core.text.encoder import MAX_TOKENS  # noqa: E402  (one definition of the truncation)
+from models.training.quantize import quantize_weights_int8  # noqa: E402
 
 OPSET = 17
 
@@ -124,45 +125,6 @@ def quantize_dynamic_int8(src, dst):
     from onnxruntime.quantization import QuantType, quantize_dynamic
     quantize_dynamic(str(src), str(dst), weight_type=QuantType.QInt8, per_channel=True,
                      extra_options={"MatMulConstBOnly": True})
-
-
-def quantize_weights_int8(src, dst, min_size=4096):
-    """Weight-only int8: each 2-D weight is stored as int8 with one fp32 scale per output channel
-    (MatMul: per column; embedding tables: per row) and rebuilt by Cast + Mul, which onnxruntime
-    constant-folds when the session loads. The file is int8-sized; the arithmetic stays fp32,
-    so agreement with the original is near exact and no activation is quantised (a text's vector
-    cannot depend on the other texts of its batch)."""
-    import onnx
-    from onnx import TensorProto, helper, numpy_helper
-    model = onnx.load(str(src))
-    graph = model.graph
-    consumers = {}
-    for node in graph.node:
-        for k, name in enumerate(node.input):
-            consumers.setdefault(name, set()).add((node.op_type, k))
-    kept, nodes = [], []
-    for init in graph.initializer:
-        use = consumers.get(init.name, set())
-        w = numpy_helper.to_array(init)
-        if w.ndim != 2 or w.size < min_size or w.dtype != np.float32 or not (
-                use <= {("MatMul", 1)} or use <= {("Gather", 0)}):
-            kept.append(init)
-            continue
-        axis = 0 if use <= {("MatMul", 1)} else 1     # reduce over the input dimension
-        scale = np.maximum(np.abs(w).max(axis=axis, keepdims=True), 1e-12) / 127.0
-        q = np.clip(np.rint(w / scale), -127, 127).astype(np.int8)
-        kept += [numpy_helper.from_array(q, init.name + "_int8"),
-                 numpy_helper.from_array(scale.astype(np.float32), init.name + "_scale")]
-        nodes += [helper.make_node("Cast", [init.name + "_int8"], [init.name + "_f"],
-                                   to=TensorProto.FLOAT),
-                  helper.make_node("Mul", [init.name + "_f", init.name + "_scale"], [init.name])]
-    del graph.initializer[:]
-    graph.initializer.extend(kept)
-    rest = list(graph.node)
-    del graph.node[:]
-    graph.node.extend(nodes + rest)
-    onnx.checker.check_model(model)
-    onnx.save(model, str(dst))
 
 
 CARD_NOTES = {

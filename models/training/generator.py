@@ -36,6 +36,7 @@ from core.generate.schedule import alpha_bar  # noqa: E402
 from core.paths import DEFAULT_CACHE, GENERATOR_DIR  # noqa: E402
 from core.skeleton import PARTS  # noqa: E402
 from core.text.vocabulary import IDLE  # noqa: E402
+from models.training.quantize import quantize_weights_int8  # noqa: E402
 
 SEED = 0
 SLOTS = ("global",) + PARTS          # text tokens of one period, in this order
@@ -504,10 +505,16 @@ def export(model, cfg, out, data=None):
            "t": {0: "B"}, "valid": {0: "B", 1: "L"}, "period": {0: "B", 1: "L"},
            "text": {0: "B", 1: "N"}, "text_null": {0: "B", 1: "N"},
            "text_period": {0: "B", 1: "N"}, "x0": {0: "B", 1: "L"}}
+    fp32 = out / "generator-fp32.onnx"
     with torch.no_grad():
-        torch.onnx.export(model, ex, str(path), input_names=list(INPUTS), output_names=["x0"],
+        torch.onnx.export(model, ex, str(fp32), input_names=list(INPUTS), output_names=["x0"],
                           dynamic_axes=dyn, opset_version=17, dynamo=False)
         ref = model(*ex).numpy()
+    # int8 weight storage (fp32 arithmetic) keeps the extension zip within its budget; the
+    # input and output projections stay fp32: their error lands straight on the motion.
+    quantize_weights_int8(fp32, path, keep=[(m.in_features, m.out_features)
+                                            for m in (model.inp, model.out)])
+    fp32.unlink()
     np.savez(out / "reference.npz", **{k: v.numpy() for k, v in zip(INPUTS, ex)}, x0=ref)
     (out / "config.json").write_text(json.dumps(cfg, indent=1) + "\n")
     print(f"exported {path} ({path.stat().st_size / 2**20:.1f} MiB)", flush=True)
