@@ -43,6 +43,7 @@ def run_job(job, out_dir, progress=None, force=False):
     result = {"name": job["name"], "status": "done", "reason": None, "files": [],
               "stages": {}, "seconds": 0.0}
     if not force and is_done(job, folder):
+        _clear_partials(folder)                 # a --force run interrupted after this one
         result.update(status="skipped", files=output_files(job))
         return result
     report = progress or (lambda stage, fraction: None)
@@ -52,8 +53,7 @@ def run_job(job, out_dir, progress=None, force=False):
         stage_name = "check"
         request = build_request(job)
         folder.mkdir(parents=True, exist_ok=True)
-        for old in folder.glob(PARTIAL + "*"):          # left by an interrupted run
-            shutil.rmtree(old, ignore_errors=True)
+        _clear_partials(folder)
         staging = folder / f"{PARTIAL}{os.getpid()}"
         staging.mkdir()
         stages = result["stages"]
@@ -96,6 +96,12 @@ def run_job(job, out_dir, progress=None, force=False):
                                          "stages": result["stages"],
                                          "seconds": result["seconds"]})
     return result
+
+
+def _clear_partials(folder):
+    """Staging folders left by an interrupted run (a killed worker cannot clean up)."""
+    for old in Path(folder).glob(PARTIAL + "*"):
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def _where(e):
