@@ -1,5 +1,6 @@
 """A small PNG writer (zlib, no dependencies): contact sheets and overviews are composed in
-numpy, and Blender's Image.save writes them with no compression (3x larger files)."""
+numpy, and Blender's Image.save writes them with no compression (3x larger files). zlib level 6:
+level 9 is 7% smaller and takes 12x as long (1 s for a 960x480 sheet)."""
 import struct
 import zlib
 
@@ -25,7 +26,7 @@ def encode_png(rgb):
                            (sub % 256).astype(np.uint8).reshape(h, w * 3)], axis=1)
     return (b"\x89PNG\r\n\x1a\n" +
             _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
-            _chunk(b"IDAT", zlib.compress(rows.tobytes(), 9)) + _chunk(b"IEND", b""))
+            _chunk(b"IDAT", zlib.compress(rows.tobytes(), 6)) + _chunk(b"IEND", b""))
 
 
 def write_png(path, rgb):
