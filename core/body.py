@@ -26,22 +26,24 @@ BLEND = 0.2            # fraction of a piece that blends with the neighbouring b
 # cross-section width/depth ratio, blend with the parent bone at `from`, blend with the child
 # bone at `to`). Points are joint names or (joint, (dx, dy, dz)) offsets from a joint.
 PIECES = (
-    ("pelvis", ("left_hip", (0.02, 0.0, 0.02)), ("right_hip", (-0.02, 0.0, 0.02)),
-     0.105, 0.105, 1.0, None, None),
-    ("spine1", ("pelvis", (0, 0, 0.05)), "spine2", 0.125, 0.12, 1.35, "pelvis", "spine2"),
-    ("spine2", "spine2", "spine3", 0.12, 0.13, 1.35, "spine1", "spine3"),
-    ("spine3", "spine3", ("neck", (0, 0, -0.04)), 0.135, 0.12, 1.45, "spine2", None),
-    ("neck", ("neck", (0, 0, -0.03)), "head", 0.05, 0.048, 1.0, "spine3", "head"),
-    ("head", ("head", (0, -0.015, 0.03)), ("head", (0, -0.015, 0.09)), 0.095, 0.09, 0.9,
+    ("pelvis", ("left_hip", (0.0, 0.0, 0.03)), ("right_hip", (0.0, 0.0, 0.03)),
+     0.095, 0.095, 1.0, None, None),
+    ("spine1", ("pelvis", (0, 0, 0.06)), "spine2", 0.105, 0.1, 1.3, "pelvis", "spine2"),
+    ("spine2", "spine2", "spine3", 0.1, 0.115, 1.4, "spine1", "spine3"),
+    ("spine3", ("spine3", (0, 0, -0.02)), ("neck", (0, 0, -0.05)), 0.115, 0.085, 1.65,
+     "spine2", None),
+    ("neck", ("neck", (0, 0, -0.06)), ("head", (0, 0, 0.02)), 0.045, 0.042, 1.0, "spine3",
+     "head"),
+    ("head", ("head", (0, -0.015, 0.05)), ("head", (0, -0.015, 0.1)), 0.085, 0.08, 0.9,
      None, None),
 )
 _LIMB = (
     # bone, from, to, r_from, r_to, blend parent, blend child
     ("collar", "collar", "shoulder", 0.06, 0.055, None, "shoulder"),
-    ("shoulder", "shoulder", "elbow", 0.052, 0.042, "collar", "elbow"),
-    ("elbow", "elbow", "wrist", 0.042, 0.032, "shoulder", "wrist"),
+    ("shoulder", "shoulder", "elbow", 0.058, 0.045, "collar", "elbow"),
+    ("elbow", "elbow", "wrist", 0.045, 0.034, "shoulder", "wrist"),
     ("wrist", "wrist", ("wrist", (0.085, 0.0, 0.0)), 0.034, 0.03, "elbow", None),
-    ("hip", "hip", "knee", 0.085, 0.058, "pelvis", "knee"),
+    ("hip", ("hip", (0.0, 0.0, 0.02)), "knee", 0.088, 0.058, "pelvis", "knee"),
     ("knee", "knee", "ankle", 0.056, 0.042, "hip", "ankle"),
     ("ankle", ("ankle", (0.0, 0.05, -0.04)), "foot", 0.042, 0.036, "knee", "foot"),
     ("foot", "foot", ("foot", (0.0, -0.07, 0.0)), 0.034, 0.03, "ankle", None),
