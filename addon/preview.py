@@ -251,7 +251,7 @@ def overview(sheets, path, sheet_rows=2, width=720):
         scale = width / float(w)
         px = _pixels(p, (int(width), max(1, int(round(h * scale)))))
         rows.append(px[:px.shape[0] // sheet_rows])
-    write_png(path, to_bytes(np.concatenate(rows)))
+    write_png(path, to_bytes(np.concatenate(rows)), level=9)     # one picture: size first
     return Path(path)
 
 

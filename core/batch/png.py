@@ -14,7 +14,7 @@ def _chunk(kind, data):
             struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
 
 
-def encode_png(rgb):
+def encode_png(rgb, level=6):
     """PNG bytes of an (H, W, 3) uint8 array, top row first; rows use the Sub filter."""
     rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
     h, w, c = rgb.shape
@@ -26,11 +26,11 @@ def encode_png(rgb):
                            (sub % 256).astype(np.uint8).reshape(h, w * 3)], axis=1)
     return (b"\x89PNG\r\n\x1a\n" +
             _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
-            _chunk(b"IDAT", zlib.compress(rows.tobytes(), 6)) + _chunk(b"IEND", b""))
+            _chunk(b"IDAT", zlib.compress(rows.tobytes(), level)) + _chunk(b"IEND", b""))
 
 
-def write_png(path, rgb):
-    data = encode_png(rgb)
+def write_png(path, rgb, level=6):
+    data = encode_png(rgb, level)
     write_atomic(path, lambda f: f.write(data))
 
 
