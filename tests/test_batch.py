@@ -107,6 +107,25 @@ def test_csv_has_the_same_columns(tmp_path):
         load_jobs(tmp_path / "bad2.csv")
 
 
+def test_csv_batch_with_keyframes_loop_and_blender_formats(tmp_path, first_run):
+    """A CSV jobs file end to end: keyframes hit, a loop, FBX and glTF written."""
+    _, out, _ = first_run
+    from core.motion import load_npz, save_npz
+    save_npz(load_npz(out / "left" / "left.npz").slice(3, 5), tmp_path / "poses.npz")  # 2 poses
+    (tmp_path / "jobs.csv").write_text(
+        "name,prompt,seconds,fps,keyframes,keyframe_frames,loop,outputs,resolution\n"
+        'keys,a person waves the right hand,1,12,poses.npz,"0,11",,'
+        '"npz,fbx,glb",64x48\n'
+        'loop,a person walks,1,12,,,yes,"npz,bvh",64x48\n')
+    r = batch(tmp_path / "jobs.csv", "--out", tmp_path / "out")
+    assert r.returncode == 0, r.stderr[-2000:]
+    for f in ("keys/keys.npz", "keys/keys.fbx", "keys/keys.glb", "loop/loop.bvh"):
+        assert (tmp_path / "out" / f).stat().st_size > 0, f
+    import numpy as np
+    poses, keys = load_npz(tmp_path / "poses.npz"), load_npz(tmp_path / "out/keys/keys.npz")
+    np.testing.assert_allclose(keys.rotations[[0, 11]], poses.rotations, atol=1e-5)
+
+
 def test_bad_file_is_exit_2_and_runs_nothing(tmp_path):
     path = tmp_path / "jobs.json"
     path.write_text('[{"name": "a", "prompt": "x"}, {"name": "b", "prompt": "y", "fps": []}]')

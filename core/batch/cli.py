@@ -33,11 +33,14 @@ def cli_run(args):
 
 
 def stage_means(results):
-    """Mean seconds per stage over the jobs that ran (skipped and failed ones left out)."""
+    """Mean seconds per stage over the jobs that ran it (skipped and failed jobs left out)."""
     done = [r["stages"] for r in results if r["status"] == "done"]
-    names = [k for k in ("generate", "files", "body", "render", "sheet", "export")
-             if any(k in d for d in done)]
-    return {k: sum(d.get(k, 0.0) for d in done) / len(done) for k in names}
+    out = {}
+    for k in ("generate", "files", "body", "render", "sheet", "export"):
+        ran = [d[k] for d in done if k in d]
+        if ran:
+            out[k] = sum(ran) / len(ran)
+    return out
 
 
 def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
