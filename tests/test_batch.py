@@ -203,17 +203,21 @@ def test_changed_job_is_redone(tmp_path):
     assert r.returncode == 0 and "wave: done" in r.stderr
 
 
-def test_interrupted_run_finishes_the_rest(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_interrupted_run_finishes_the_rest(tmp_path, workers):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) after the first job:
+    exit 130, no staging folder left; the same command again does only the rest."""
     good = [{"name": f"j{i}", "prompt": "a person waves the right hand", "seed": i}
-            for i in range(4)]
+            for i in range(5)]
     jobs = write_jobs(tmp_path, good=good, bad={})
     out = tmp_path / "out"
-    p = subprocess.Popen([str(PYTHON), "-m", "core", "batch", str(jobs), "--out", str(out)],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen([str(PYTHON), "-m", "core", "batch", str(jobs), "--out", str(out),
+                          "--workers", str(workers)], cwd=ROOT, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.time() + 120
-    while time.time() < deadline and not (out / "j0" / "job.json").exists():
+    while time.time() < deadline and not list(out.glob("*/job.json")):
         time.sleep(0.05)
-    p.send_signal(signal.SIGINT)
+    os.killpg(p.pid, signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err[-2000:]
     assert "interrupted" in err
@@ -222,7 +226,8 @@ def test_interrupted_run_finishes_the_rest(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     report = json.loads((out / "report.json").read_text())
     assert report["summary"]["skipped"] >= 1 and report["summary"]["failed"] == 0
-    assert report["summary"]["done"] + report["summary"]["skipped"] == 4
+    assert report["summary"]["done"] >= 1
+    assert report["summary"]["done"] + report["summary"]["skipped"] == 5
 
 
 # ---- scale: workers, Dask, a Blender binary --------------------------------------------------

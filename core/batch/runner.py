@@ -10,11 +10,12 @@ core.batch.worker.run_job on a worker that has the project installed, writing to
 """
 import os
 import queue as queue_mod
+import shutil
 import time
 from pathlib import Path
 
 from .report import write_report
-from .worker import run_job
+from .worker import PARTIAL, run_job
 
 _QUEUE = None        # a local worker's progress queue (set by _init)
 
@@ -80,10 +81,15 @@ def _pool(jobs, out_dir, workers, force, progress, finished):
                 finished(f.result())
         _drain(q, progress)
     except BaseException:
-        # Ctrl-C: the workers got the same SIGINT and clean their staging folders; don't wait
-        # for queued jobs.
-        for p in list(getattr(pool, "_processes", {}).values()):
+        # Ctrl-C: stop the workers now (queued jobs are not started) and remove the staging
+        # folders a killed worker could not.
+        procs = list(getattr(pool, "_processes", {}).values())
+        for p in procs:
             p.terminate()
+        for p in procs:
+            p.join(5)
+            for staging in out_dir.glob(f"*/{PARTIAL}{p.pid}"):
+                shutil.rmtree(staging, ignore_errors=True)
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown()
