@@ -71,7 +71,8 @@ def generator_rows():
 def addon_rows():
     import bpy
     from extension_loader import load_extension
-    load_extension().register()
+    ext = load_extension()
+    ext.register()
     bpy.ops.motion.create_armature(name="SMPL")
     scene = bpy.context.scene
     scene.render.fps, scene.render.fps_base = 30, 1.0
@@ -90,6 +91,7 @@ def addon_rows():
         bpy.ops.motion.edit_region(parts={'LEFT_ARM'}, text=f"waves the left hand {next(count)}",
                                    frame_start=60, frame_end=180, armature="SMPL")
     rows.append(("add-on Regenerate Region, 4 s of a 10 s action", timed(edit, 5)))
+    ext.unregister()       # the bpy module hangs at exit while an add-on is still registered
     return rows
 
 
