@@ -93,7 +93,7 @@ class MOTION_OT_import_bvh(_ImportMotion, bpy.types.Operator):
                                         "file; empty: detect from the joint names")
 
     def load(self):
-        from ..core.retarget import retarget_bvh
+        from ...core.retarget import retarget_bvh
         mapping = self.mapping.strip() or None
         if mapping and mapping.lower().endswith(".json"):
             mapping = bpy.path.abspath(mapping)
