@@ -8,9 +8,11 @@ state); their progress comes back through a queue. On Dask each job is one task 
 core.batch.worker.run_job on a worker that has the project installed, writing to `out_dir`
 (a folder every render node can reach, e.g. a shared mount).
 """
+import contextlib
 import os
 import queue as queue_mod
 import shutil
+import signal
 import time
 from pathlib import Path
 
@@ -41,14 +43,40 @@ def run_batch(jobs, out_dir, workers=1, scheduler=None, force=False, progress=No
         elif workers > 1:
             _pool(jobs, out_dir, workers, force, progress, finished)
         else:
-            for job in jobs:
-                def report(stage, fraction, name=job["name"]):
-                    if progress:
-                        progress.update(name, stage, fraction)
-                finished(run_job(job, out_dir, report, force))
+            with _sigint_flag() as interrupted:
+                for job in jobs:
+                    def report(stage, fraction, name=job["name"]):
+                        if interrupted:
+                            raise KeyboardInterrupt
+                        if progress:
+                            progress.update(name, stage, fraction)
+                    finished(run_job(job, out_dir, report, force))
+                    if interrupted:
+                        raise KeyboardInterrupt
     finally:
         write_report(out_dir, jobs, results, time.perf_counter() - t0, jobs_file)
     return [results[j["name"]] for j in jobs]
+
+
+@contextlib.contextmanager
+def _sigint_flag():
+    """Ctrl-C that cannot be lost: Blender swallows an exception raised inside its render
+    handlers, so the signal is also remembered (a non-empty list) and acted on at the next
+    progress report or between jobs."""
+    flag = []
+
+    def handler(signum, frame):
+        flag.append(signum)
+        raise KeyboardInterrupt
+    try:
+        previous = signal.signal(signal.SIGINT, handler)
+    except ValueError:                        # not the main thread: leave signals alone
+        yield flag
+        return
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _init(q):
