@@ -112,7 +112,7 @@ def test_cancel_writes_nothing(run):
 
 
 BAD = ("no_armature", "non_smpl", "empty_prompt", "curve_one_point", "curve_zero_length",
-       "corrupt_model", "missing_model", "range_outside_action")
+       "corrupt_model", "missing_model", "range_outside_action", "while_running")
 
 
 @pytest.mark.parametrize("case", BAD)
@@ -133,6 +133,7 @@ def test_bad_input_messages_name_the_problem(run):
     assert "config.json" in b["corrupt_model"]["message"]
     assert "missing" in b["missing_model"]["message"]
     assert "outside" in b["range_outside_action"]["message"]
+    assert "still running" in b["while_running"]["message"]
 
 
 def test_describe_decompose_results(run):

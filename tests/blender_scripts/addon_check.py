@@ -310,6 +310,10 @@ st = call(bpy.ops.motion.generate, text="a person walks forward", seconds=30.0, 
 th.join()
 result["cancel"] = {"status": st, "unchanged": scene_state() == before, **seen,
                     "job_after": jobs.current() is not None}
+# a second Generate while one runs is refused
+busy = jobs.start("Generate", lambda progress: time.sleep(1.0))
+try_bad("while_running", bpy.ops.motion.generate, text="a person walks", armature="SMPL")
+busy.done.wait()
 
 # ---- describe and decompose ------------------------------------------------------------------
 call(bpy.ops.motion.generate, text="a person walks forward", seconds=4.0, armature="SMPL")
