@@ -176,12 +176,18 @@ def _fps_pair(fps):
     return n, n / float(fps)
 
 
+def _media(settings, kind):
+    """Blender 5.0 picks image or video output first (media_type); 4.x has one format list."""
+    if hasattr(settings, "media_type"):
+        settings.media_type = kind
+
+
 def render_mp4(path):
     """Every frame of the scene's range, rendered straight into an H.264 MP4 by Blender's own
     FFmpeg (one pass: a third faster than PNG frames then an encode)."""
     r = bpy.context.scene.render
-    settings = r.image_settings
-    settings.file_format = 'FFMPEG'
+    _media(r.image_settings, 'VIDEO')
+    r.image_settings.file_format = 'FFMPEG'
     r.ffmpeg.format, r.ffmpeg.codec = 'MPEG4', 'H264'
     r.ffmpeg.constant_rate_factor = 'MEDIUM'
     r.ffmpeg.gopsize = max(1, int(round(r.fps / r.fps_base)))
@@ -200,6 +206,7 @@ def render_stills(folder, count):
     a, b = scene.frame_start, scene.frame_end
     step = max(1, (b - a) // max(1, count - 1))
     frames = list(range(a, b + 1, step))[:count]
+    _media(r.image_settings, 'IMAGE')
     r.image_settings.file_format = 'PNG'
     r.image_settings.color_mode = 'RGB'
     r.image_settings.compression = 0           # read back at once: speed over size

@@ -306,3 +306,37 @@ def test_no_bpy_at_import_time():
     r = subprocess.run([str(PYTHON), "-c", code], cwd=ROOT, capture_output=True, text=True,
                        timeout=60, env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert r.stdout.strip() == "False", r.stderr
+
+
+PREVIEW_50 = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import bpy
+from core.motion import load_npz
+from core.batch.render import addon_module, quiet
+pv = addon_module("preview")
+m = load_npz(sys.argv[2])
+out = sys.argv[3]
+with quiet():
+    pv.new_scene(); pv.character(m); pv.stage(m, camera="front"); pv.setup_render((64, 48), m.fps)
+    pv.render_mp4(out + "/a.mp4")
+    pv.contact_sheet(pv.render_stills(out, 6), out + "/s.png")
+    pv.save_blend(out + "/a.blend")
+print(json.dumps({"frames": bpy.data.movieclips.load(out + "/a.mp4").frame_duration,
+                  "version": bpy.app.version[0]}))
+"""
+
+
+def test_previews_render_in_blender_5(first_run, tmp_path):
+    """The preview module on Blender 5.0's API (video output is a media type there)."""
+    python50 = ROOT / ".venv50" / "bin" / "python"
+    if not python50.exists():
+        pytest.skip(f"{python50} missing (run `make setup`)")
+    _, out, _ = first_run
+    script = tmp_path / "p.py"
+    script.write_text(PREVIEW_50)
+    r = subprocess.run([str(python50), str(script), str(ROOT), str(out / "wave" / "wave.npz"),
+                        str(tmp_path)], capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout.strip().splitlines()[-1]) == {"frames": 12, "version": 5}
+    assert (tmp_path / "s.png").stat().st_size > 0 and (tmp_path / "a.blend").stat().st_size > 0
