@@ -12,6 +12,7 @@ from core.body import SIDES, body_mesh, side_of
 from core.skeleton import JOINTS, REST_HEIGHT, scaled_offsets
 
 PYTHON = ROOT / ".venv" / "bin" / "python"
+PYTHONS = {"4.5": PYTHON, "5.0": ROOT / ".venv50" / "bin" / "python"}
 
 
 def test_every_bone_skins_part_of_one_mesh():
@@ -93,11 +94,14 @@ print(json.dumps({"groups": sorted(groups.values()), "modifier": obj.modifiers[0
 """
 
 
-def test_add_body_in_blender(tmp_path):
+@pytest.mark.parametrize("version", sorted(PYTHONS))
+def test_add_body_in_blender(tmp_path, version):
+    if not PYTHONS[version].exists():
+        pytest.skip(f"{PYTHONS[version]} missing (run `make setup`)")
     script = tmp_path / "check.py"
     script.write_text(BLENDER_CHECK)
-    r = subprocess.run([str(PYTHON), str(script), str(ROOT)], capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run([str(PYTHONS[version]), str(script), str(ROOT)], capture_output=True,
+                       text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["groups"] == sorted(JOINTS)
