@@ -56,8 +56,8 @@ def _play_selected(self, context):
     """Clicking a result plays it on the armature it was made for."""
     if not 0 <= self.results_index < len(self.results):
         return
-    action = self.results[self.results_index].action
-    target = self.armature or context.active_object
+    result = self.results[self.results_index]
+    action, target = result.action, result.armature
     if action is not None and target is not None and target.type == 'ARMATURE':
         from .compat import assign_action
         assign_action(target, action)
@@ -72,8 +72,9 @@ def _is_curve(self, obj):
 
 
 class MotionResult(bpy.types.PropertyGroup):
-    """One generated variation: its action (listed in Results)."""
+    """One generated variation: its action and the armature it was made for (Results)."""
     action: PointerProperty(type=bpy.types.Action, name="Action")
+    armature: PointerProperty(type=bpy.types.Object, name="Armature")
     seed: IntProperty(name="Seed")
 
 

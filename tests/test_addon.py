@@ -70,6 +70,13 @@ def test_region_edit_keeps_every_key_outside(run):
     assert h["status"][0] == ["FINISHED"] and h["others_identical"] and h["right_arm_keyed"]
 
 
+def test_region_from_the_preview_range(run):
+    e = run[0]["edit_preview"]
+    assert e["status"][0] == ["FINISHED"]
+    assert e["changed_frames"][0] >= 50 and e["changed_frames"][1] <= 60
+    assert set(e["changed_paths"]) <= {"neck", "head"}
+
+
 def test_region_edit_seams_are_smooth(run):
     d = run[1]["edit_forearm"]                        # frames 1..120, region 30..90
     step = np.degrees(np.arccos(np.clip((d[1:] * d[:-1]).sum(-1), -1, 1)))

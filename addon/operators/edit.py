@@ -92,7 +92,7 @@ class MOTION_OT_edit_region(jobs.BackgroundOperator, bpy.types.Operator):
             edited["motion_edit_frames"] = [first, last]
             edited["motion_edit_source"] = source.name
             compat.assign_action(target, edited)
-            record_results(context.scene.motion, [edited])
+            record_results(context.scene.motion, [edited], target)
             return (f"regenerated {', '.join(parts)} over frames {first}-{last} into "
                     f"'{edited.name}' ('{source.name}' kept)")
         return work, finish

@@ -76,11 +76,11 @@ def tag_action(action, motion, model_version):
     action.use_fake_user = True           # a variation not playing is kept in the file
 
 
-def record_results(settings, actions):
+def record_results(settings, actions, armature):
     settings.results.clear()
     for a in actions:
         r = settings.results.add()
-        r.action, r.seed = a, int(a.get("motion_seed", 0))
+        r.action, r.armature, r.seed = a, armature, int(a.get("motion_seed", 0))
     settings.results_index = 0
 
 
@@ -175,7 +175,7 @@ class MOTION_OT_generate(jobs.BackgroundOperator, bpy.types.Operator):
                 tag_action(a, m, version)
                 actions.append(a)
             compat.assign_action(target, actions[0])
-            record_results(context.scene.motion, actions)
+            record_results(context.scene.motion, actions, target)
             if set_range:
                 context.scene.frame_start, context.scene.frame_end = start, start + frames - 1
             return (f"generated {len(actions)} action(s) of {frames} frames on "

@@ -225,6 +225,24 @@ hand_edit = keys_of(arm.animation_data.action, arm)
 result["edit_hand"] = {"status": st,
                        "others_identical": all(hand_edit.get(p) == k for p, k in hand_keys.items()),
                        "right_arm_keyed": any('"right_shoulder"' in p for p in hand_edit)}
+# the region from the scene's preview range (the panel's choice), no frames passed
+scene.use_preview_range = True
+scene.frame_preview_start, scene.frame_preview_end = 50, 60
+scene.motion.edit_range = 'PREVIEW'
+scene.motion.edit_parts = {'HEAD'}
+scene.motion.edit_text = "nods"
+before_preview = keys_of(arm.animation_data.action, arm)
+st = call(bpy.ops.motion.edit_region, armature="SMPL")
+after_preview = keys_of(arm.animation_data.action, arm)
+changed = sorted({k[0] for p, ks in after_preview.items() for k in ks
+                  if k not in before_preview.get(p, [])})
+result["edit_preview"] = {"status": st, "changed_frames": [min(changed), max(changed)]
+                          if changed else None,
+                          "changed_paths": sorted({p.split('"')[1] for p, ks in
+                                                   after_preview.items()
+                                                   if ks != before_preview.get(p)})}
+scene.use_preview_range = False
+scene.motion.edit_range = 'TYPED'
 try_bad("range_outside_action", bpy.ops.motion.edit_region, parts={'LEFT_ARM'}, text="waves",
         frame_start=100, frame_end=400, armature="SMPL")
 
