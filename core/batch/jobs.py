@@ -12,6 +12,7 @@ trajectory file that is missing) is only found when the job is built (`build_req
 job fails with its reason and the others still run.
 """
 import csv
+import functools
 import hashlib
 import io
 import json
@@ -243,11 +244,22 @@ def job_paths(job):
     return out
 
 
+@functools.lru_cache(maxsize=1)
+def _model_id():
+    """The shipped generator's config (its version, normalisation: new with every training)."""
+    from ..paths import GENERATOR_DIR
+    try:
+        return hashlib.sha256((GENERATOR_DIR / "config.json").read_bytes()).hexdigest()
+    except OSError:
+        return "no model"
+
+
 def job_hash(job):
-    """sha256 of the job's settings and the contents of the files it reads: equal hashes mean
-    the same outputs (the generator is deterministic in its seed)."""
+    """sha256 of the job's settings, the contents of the files it reads and the generator's
+    config: equal hashes mean the same outputs (the generator is deterministic in its seed)."""
     settings = {k: job[k] for k in FIELDS}
     h = hashlib.sha256(json.dumps(settings, sort_keys=True).encode())
+    h.update(_model_id().encode())
     for key, p in sorted(job_paths(job).items()):
         h.update(key.encode())
         try:
