@@ -9,6 +9,7 @@ when asked, and job.json (the job's hash: an unchanged job is skipped on the nex
 report.json and DIR/index.html list every job. Exit status: 0 all done or skipped, 1 some jobs
 failed (each with its reason), 2 the jobs file is bad (nothing runs), 130 interrupted.
 """
+import json
 import sys
 from pathlib import Path
 
@@ -16,7 +17,13 @@ from ..errors import MotionError
 
 
 def cli_arguments(parser):
+    from .jobs import CAMERAS, FIELDS, OUTPUTS
     parser.description = __doc__.split("\n\n")[0]
+    parser.epilog = ("Job fields (CSV columns), default in brackets: " + ", ".join(
+        f"{k} [{json.dumps(d) if d not in (None, '') else '-'}]" for k, (d, _) in FIELDS.items())
+        + f". outputs: any of {', '.join(OUTPUTS)}; camera: {', '.join(CAMERAS)}. "
+        "Files (trajectory, edit, keyframes) are relative to the jobs file. README.md, "
+        "'Batch previews', has an example.")
     parser.add_argument("jobs", help="jobs file (.json: a list of jobs or {\"defaults\": {...}, "
                                      "\"jobs\": [...]}; .csv: one job a row)")
     parser.add_argument("--out", required=True, help="output folder (one subfolder per job)")
