@@ -85,9 +85,10 @@ def main(argv=None):
     sheets = [out / j["name"] / f"{j['name']}.png" for j in jobs]
     sheets = [s for s in sheets if s.is_file()]
     if sheets:
-        from core.batch.render import addon_module, quiet
+        from core.batch.render import SHEET_COLUMNS, SHEET_FRAMES, addon_module, quiet
         with quiet():
-            addon_module("preview").overview(sheets, out / "overview.png")
+            addon_module("preview").overview(sheets, out / "overview.png",
+                                             sheet_rows=SHEET_FRAMES // SHEET_COLUMNS)
         print(f"overview: {out / 'overview.png'}")
     return code
 

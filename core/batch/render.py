@@ -9,10 +9,10 @@ import contextlib
 import importlib
 import os
 import sys
-import time
 import types
 
 from ..paths import REPO_ROOT
+from .worker import _timed as stage_timer
 
 SHEET_FRAMES, SHEET_COLUMNS = 6, 3      # the contact sheet: 6 frames, 3 a row
 
@@ -62,10 +62,7 @@ def _preview_take(job, motion, stem, staging, stages, report):
     outputs = set(job["outputs"])
 
     def timed(name, fn):
-        t = time.perf_counter()
-        out = fn()
-        stages[name] = stages.get(name, 0.0) + time.perf_counter() - t
-        return out
+        return stage_timer(stages, name, fn)
 
     report("body", 0.0)
 

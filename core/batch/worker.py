@@ -111,6 +111,7 @@ def _where(e):
 
 
 def _timed(stages, name, fn):
+    """fn(), its seconds added to stages[name]."""
     t = time.perf_counter()
     out = fn()
     stages[name] = stages.get(name, 0.0) + time.perf_counter() - t
