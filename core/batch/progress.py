@@ -34,6 +34,7 @@ class Progress:
         self.stream = stream or sys.stderr
         self.tty = self.stream.isatty()
         self.active = {}            # name -> (stage, fraction)
+        self.ended = set()
         self.counts = {"done": 0, "skipped": 0, "failed": 0}
         self.t0 = time.perf_counter()
         self.busy = 0.0             # seconds of finished, non-skipped jobs
@@ -42,11 +43,14 @@ class Progress:
         self._last = 0.0
 
     def update(self, name, stage, fraction):
+        if name in self.ended:                  # a late message from a worker
+            return
         self.active[name] = (stage, fraction)
         if self.tty and time.perf_counter() - self._last > 0.2:
             self._draw()
 
     def finished(self, result):
+        self.ended.add(result["name"])
         self.active.pop(result["name"], None)
         self.counts[result["status"]] += 1
         if result["status"] != "skipped":

@@ -39,7 +39,7 @@ def run_batch(jobs, out_dir, workers=1, scheduler=None, force=False, progress=No
 
     try:
         if scheduler:
-            _dask(jobs, out_dir, scheduler, force, finished)
+            _dask(jobs, out_dir, scheduler, force, progress, finished)
         elif workers > 1:
             _pool(jobs, out_dir, workers, force, progress, finished)
         else:
@@ -133,20 +133,44 @@ def _drain(q, progress):
             progress.update(name, stage, fraction)
 
 
-def _dask(jobs, out_dir, address, force, finished):
+def _dask_job(job, out_dir, force, topic):
+    """run_job on a Dask worker; stage progress goes back as worker events (throttled)."""
+    from distributed import get_worker
+    worker = get_worker()
+    last = {"stage": None, "t": 0.0}
+
+    def report(stage, fraction):
+        now = time.monotonic()
+        if stage != last["stage"] or now - last["t"] > 0.25:
+            last.update(stage=stage, t=now)
+            worker.log_event(topic, [job["name"], stage, float(fraction)])
+    return run_job(job, out_dir, report, force)
+
+
+def _dask(jobs, out_dir, address, force, progress, finished):
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         from ..errors import MotionError
         raise MotionError("--scheduler needs the dask 'distributed' package "
                           "(pip install -r requirements/run.txt)") from None
+    events = queue_mod.Queue()           # filled on the client's thread, drained on this one
+    topic = f"text2motion-progress-{os.getpid()}-{time.time_ns()}"
     with Client(address, timeout=30) as client:
-        futures = [client.submit(run_job, job, str(out_dir), None, force, pure=False,
-                                 key=f"text2motion-{job['name']}-{os.getpid()}")
+        client.subscribe_topic(topic, lambda event: events.put(event[1]))
+        pending = [client.submit(_dask_job, job, str(out_dir), force, topic, pure=False,
+                                 key=f"text2motion-{job['name']}-{time.time_ns()}")
                    for job in jobs]
         try:
-            for f in as_completed(futures):
-                finished(f.result())
+            while pending:
+                time.sleep(0.2)
+                _drain(events, progress)
+                for f in [f for f in pending if f.done()]:
+                    pending.remove(f)
+                    finished(f.result())
+            _drain(events, progress)
         except BaseException:
-            client.cancel(futures)
+            client.cancel(pending)
             raise
+        finally:
+            client.unsubscribe_topic(topic)
