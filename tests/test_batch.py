@@ -208,7 +208,7 @@ def test_interrupted_run_finishes_the_rest(tmp_path, workers):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) after the first job:
     exit 130, no staging folder left; the same command again does only the rest."""
     good = [{"name": f"j{i}", "prompt": "a person waves the right hand", "seed": i}
-            for i in range(5)]
+            for i in range(8)]
     jobs = write_jobs(tmp_path, good=good, bad={})
     out = tmp_path / "out"
     p = subprocess.Popen([str(PYTHON), "-m", "core", "batch", str(jobs), "--out", str(out),
@@ -227,7 +227,7 @@ def test_interrupted_run_finishes_the_rest(tmp_path, workers):
     report = json.loads((out / "report.json").read_text())
     assert report["summary"]["skipped"] >= 1 and report["summary"]["failed"] == 0
     assert report["summary"]["done"] >= 1
-    assert report["summary"]["done"] + report["summary"]["skipped"] == 5
+    assert report["summary"]["done"] + report["summary"]["skipped"] == 8
 
 
 # ---- scale: workers, Dask, a Blender binary --------------------------------------------------
