@@ -276,16 +276,22 @@ def _only_character():
 
 
 def export_fbx(path):
-    """Armature + body + action as FBX (Blender's bundled exporter)."""
+    """Armature + body + action as FBX (Blender's bundled exporter; the same bake settings as
+    the add-on's Export Motion: every frame as it is)."""
     _only_character()
-    bpy.ops.export_scene.fbx(filepath=str(path), use_selection=True, add_leaf_bones=False,
-                             bake_anim=True, bake_anim_use_all_actions=False)
+    bpy.ops.export_scene.fbx(filepath=str(path), use_selection=True,
+                             object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False,
+                             bake_anim=True, bake_anim_use_all_actions=False,
+                             bake_anim_use_nla_strips=False,
+                             bake_anim_force_startend_keying=True, bake_anim_simplify_factor=0.0)
     return Path(path)
 
 
 def export_glb(path):
-    """Armature + body + action as binary glTF (Blender's bundled exporter)."""
+    """Armature + body + action as binary glTF (Blender's bundled exporter, sampled at every
+    frame, only the armature's own action)."""
     _only_character()
     bpy.ops.export_scene.gltf(filepath=str(path), export_format='GLB', use_selection=True,
-                              export_animations=True)
+                              export_animations=True, export_force_sampling=True,
+                              export_animation_mode='ACTIVE_ACTIONS')
     return Path(path)
