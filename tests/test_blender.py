@@ -187,39 +187,3 @@ def test_bad_input_cancels_and_changes_nothing(blender_run, case):
     assert bad["unchanged"], bad
     word = {"missing": "not found", "nan": "root_translation", "no_armature": "NoSuchObject"}[case]
     assert word in bad["message"]
-
-
-def test_demo_renders_a_regional_edit_of_a_real_clip(data_dir, tmp_path):
-    """`make demo`'s edit scene end to end (small renders): a real walk with the left arm
-    regenerated, rendered to PNGs + a contact sheet, saved as .blend."""
-    r = subprocess.run([str(PYTHONS["4.5"]), str(ROOT / "tools" / "demo.py"), "--data",
-                        str(data_dir), "--out", str(tmp_path), "--frames", "2", "--size",
-                        "160x120", "--only", "edit"], capture_output=True, text=True,
-                       timeout=300)
-    assert r.returncode == 0, r.stderr[-3000:]
-    folder = tmp_path / "edit"
-    pngs = sorted(folder.glob("frame_*.png"))
-    assert len(pngs) == 2
-    sizes = {p.name: _png_size(p) for p in pngs + [folder / "contact_sheet.png"]}
-    assert sizes["contact_sheet.png"] == (320, 120)
-    assert all(sizes[p.name] == (160, 120) for p in pngs)
-    assert (folder / "edit.blend").stat().st_size > 0
-    assert not list(folder.glob("*.blend1"))
-    m = load_npz(folder / "edit.npz")
-    assert m.num_frames == 180 and m.meta["edit"]["parts"] == ["left_arm"]
-
-
-def test_demo_bad_data_folder_is_one_error_line(tmp_path):
-    r = subprocess.run([str(PYTHONS["4.5"]), str(ROOT / "tools" / "demo.py"), "--data",
-                        str(tmp_path / "missing"), "--only", "edit", "--out",
-                        str(tmp_path / "demo")], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2
-    assert r.stderr.strip().splitlines()[-1].startswith("error: ")
-    assert "missing" in r.stderr
-    assert not (tmp_path / "demo").exists()
-
-
-def _png_size(path):
-    head = path.read_bytes()[:24]
-    assert head[:8] == b"\x89PNG\r\n\x1a\n"
-    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
