@@ -159,10 +159,11 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
     frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
     out = motion.copy()
     T = motion.num_frames
+    # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
+    pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
         hip, knee, ankle, cols = LEGS[leg]
         c = contacts[:, cols[0]] | contacts[:, cols[1]]
-        pos = out.positions()
         target = pos[:, JOINT_INDEX[ankle]].copy()
         weight = np.zeros(T)
         for s, e in _runs(c):
@@ -178,7 +179,7 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
         on = weight > 0
         if on.any():
             out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                               target, on)
+                               target, on, pos[on], g[on])
     return out
 
 
@@ -186,11 +187,10 @@ def _norm(v):
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
 
 
-def _two_bone_ik(motion, a, b, c, target, on):
-    """Analytic two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`."""
+def _two_bone_ik(motion, a, b, c, target, on, pos, g):
+    """Analytic two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`, from
+    the motion's world positions and rotations on those frames (pos, g)."""
     out = motion.copy()
-    pos = out.positions()[on]
-    g = out.global_rotations()[on]
     pa, pb, pc, t = pos[:, a], pos[:, b], pos[:, c], target[on]
     lab = np.linalg.norm(pb - pa, axis=-1)
     lbc = np.linalg.norm(pc - pb, axis=-1)
