@@ -114,9 +114,11 @@ def angle_between(a, b):
 def make_continuous(q, axis=0):
     """Flip signs along `axis` (time) so consecutive quaternions share a hemisphere."""
     q = np.moveaxis(np.array(q, dtype=np.float64), axis, 0)
-    for t in range(1, q.shape[0]):
-        flip = np.sum(q[t] * q[t - 1], axis=-1) < 0
-        q[t][flip] *= -1
+    if q.shape[0] > 1:
+        # frame t flips when it disagrees with frame t-1 as already flipped: the running
+        # product of the raw neighbours' signs (exact: only multiplications by +-1)
+        step = np.where(np.sum(q[1:] * q[:-1], axis=-1) < 0, -1.0, 1.0)
+        q[1:] *= np.cumprod(step, axis=0)[..., None]
     return np.moveaxis(q, 0, axis)
 
 
