@@ -288,7 +288,6 @@ def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
     rest_pts = Q.rotate(up, points)
     named = _Named(names, parents, rig.path)
     preset, idx = resolve_mapping(named, mapping, rest=rest_pts)
-    T = len(heads)
     if tails is None:       # tips rigid with their bone
         tails = heads + Q.rotate(Q.mul(rotations, np.broadcast_to(Q.conj(rig.rotations),
                                                                    rotations.shape)),
@@ -307,5 +306,3 @@ def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
     meta = {"source_armature": rig.path, "mapping": preset}
     return retarget_joints(pos, rot, (rest_pts, rest_rot), idx, preset, fps, None, meta,
                            rig.path)
-
-

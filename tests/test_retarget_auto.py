@@ -9,9 +9,8 @@ from core import quat as Q
 from core import retarget as R
 from core.bvh import Bvh, euler_zxy, local_transforms, read_bvh
 from core.errors import MotionError
-from core.motion import Motion
 from core.rigmap import auto_map, classify, words
-from core.skeleton import JOINT_INDEX, JOINTS, NUM_JOINTS, PARENTS, children
+from core.skeleton import JOINT_INDEX, JOINTS, PARENTS
 from test_retarget import _cli, _motion, _rig, _write
 
 I = JOINT_INDEX

@@ -118,8 +118,6 @@ def rig_kinds():
     import test_retarget_auto as A
     from test_retarget import _motion, _rig
     from core.skeleton import JOINTS as J
-    from core.bvh import Bvh
-    import tempfile
     kinds = []
     m = _motion(still=("spine1", "spine2", "neck"))
     kinds.append(("one spine, no neck, no prefix", m, _rig(m, {**{j: j for j in J},
@@ -175,7 +173,7 @@ def blender_rigs():
     sys.path.insert(0, str(root / "tools"))
     import build_extension
     from conftest import bandai_files
-    from core.motion import load_npz, save_npz
+    from core.motion import save_npz
     from core.rigapply import _next_mapped
     from core.skeleton import JOINT_INDEX, TOES
     import lzma
