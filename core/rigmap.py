@@ -29,7 +29,8 @@ _SIDE_TOKENS = {"left": 1, "l": 1, "lf": 1, "lft": 1, "right": -1, "r": -1, "rt"
 # Bones that are never body joints, and whose children are not either (fingers, eyes, ...).
 _HELPER_WORDS = ("twist", "pole", "target", "helper", "finger", "thumb", "index", "middle",
                  "pinky", "pinkie", "tongue", "teeth", "breast", "weapon", "corrective",
-                 "stretch", "skirt", "cape", "cheek", "metacarpal")
+                 "stretch", "skirt", "cape", "cheek", "metacarpal", "heel", "palm", "face",
+                 "chin", "forehead", "temple")
 # Short ones as whole name parts only ('ear' is inside 'forearm').
 _HELPER_TOKENS = ("ik", "fk", "mch", "tgt", "ctl", "ctrl", "tip", "end", "nub", "eye", "jaw",
                   "lid", "lip", "ear", "brow", "hair", "tail", "wing", "nose", "ring", "prop",
