@@ -133,18 +133,11 @@ def contract_axes(armature, bone_map):
     bones = armature.data.bones
     head = {j: np.array(bones[bone_map[j]].head_local) for j in ("pelvis", "neck", "left_hip",
                                                                   "right_hip")}
-    left, up = head["left_hip"] - head["right_hip"], head["neck"] - head["pelvis"]
-    cols = []
-    for v in (left, np.cross(up, left), up):        # contract X (left), Y (back), Z (up)
-        axis = np.zeros(3)
-        k = int(np.argmax(np.abs(v)))
-        axis[k] = np.sign(v[k])
-        cols.append(axis)
-    m = np.stack(cols, axis=-1)
-    if abs(np.linalg.det(m) - 1.0) > 1e-6:
+    C = Q.snapped_axes(head["left_hip"] - head["right_hip"], head["neck"] - head["pelvis"])
+    if C is None:
         raise MotionError(f"armature '{armature.name}': cannot tell its up and left axes "
                           "from the rest pose")
-    return Q.from_matrix(m)
+    return C
 
 
 def rest_frames(armature, bone_map):

@@ -162,3 +162,20 @@ def split_pelvis(q):
     (yaw angle in radians, tilt quaternion)."""
     a = yaw(q)
     return a, mul(conj(from_yaw(a)), q)
+
+
+def snapped_axes(left, up):
+    """Rotation taking contract axes (X left, Y back, Z up) to the axis-aligned frame nearest
+    to a rig's own `left` and `up` directions (Y-up imports, -X-left rigs); None when the two
+    do not make a right-handed axis-aligned frame."""
+    cols = []
+    for v in (left, np.cross(up, left), up):
+        axis = np.zeros(3)
+        k = int(np.argmax(np.abs(v)))
+        axis[k] = np.sign(v[k])
+        cols.append(axis)
+    m = np.stack(cols, axis=-1)
+    if abs(np.linalg.det(m) - 1.0) > 1e-6:
+        return None
+    return from_matrix(m)
+

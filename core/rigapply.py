@@ -100,18 +100,11 @@ def contract_frame(rig, idx):
     from its rest (left = right hip -> left hip, up = pelvis -> chest) and snapped to the
     nearest axis-aligned frame."""
     h = rig.heads
-    left = h[idx["left_hip"]] - h[idx["right_hip"]]
-    up = h[idx["spine3"]] - h[idx["pelvis"]]
-    cols = []
-    for v in (left, np.cross(up, left), up):
-        axis = np.zeros(3)
-        k = int(np.argmax(np.abs(v)))
-        axis[k] = np.sign(v[k])
-        cols.append(axis)
-    m = np.stack(cols, axis=-1)
-    if abs(np.linalg.det(m) - 1.0) > 1e-6:
+    C = Q.snapped_axes(h[idx["left_hip"]] - h[idx["right_hip"]],
+                       h[idx["spine3"]] - h[idx["pelvis"]])
+    if C is None:
         raise MotionError(f"{rig.path}: cannot tell its up and left axes from the rest pose")
-    return Q.from_matrix(m)
+    return C
 
 
 def _next_mapped(j, idx):

@@ -90,7 +90,8 @@ class MOTION_OT_import_bvh(_ImportMotion, bpy.types.Operator):
     filter_glob: StringProperty(default="*.bvh;*.bvh.xz", options={'HIDDEN'})
     mapping: StringProperty(name="Joint Map", default="",
                             description="Preset (bandai, mixamo, cmu, smpl) or a JSON map "
-                                        "file; empty: detect from the joint names")
+                                        "file; empty: auto (a preset whose names all match, "
+                                        "else by names and structure)")
 
     def load(self):
         from ...core.retarget import retarget_bvh
