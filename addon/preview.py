@@ -26,6 +26,7 @@ from .armature import create_armature
 from ..core.batch.jobs import CAMERAS
 from ..core.batch.png import to_bytes, write_png
 from .body import add_body, material
+from .exporters import write_fbx, write_glb
 
 # Camera position relative to the pelvis' smoothed ground track, for a 1.75 m figure that starts
 # facing -Y (its front): follow = three-quarter view from the front-right (the demo's), front =
@@ -276,22 +277,14 @@ def _only_character():
 
 
 def export_fbx(path):
-    """Armature + body + action as FBX (Blender's bundled exporter; the same bake settings as
-    the add-on's Export Motion: every frame as it is)."""
+    """Armature + body + action as FBX (addon.exporters: the add-on's Export Motion settings)."""
     _only_character()
-    bpy.ops.export_scene.fbx(filepath=str(path), use_selection=True,
-                             object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False,
-                             bake_anim=True, bake_anim_use_all_actions=False,
-                             bake_anim_use_nla_strips=False,
-                             bake_anim_force_startend_keying=True, bake_anim_simplify_factor=0.0)
+    write_fbx(path, ('ARMATURE', 'MESH'))
     return Path(path)
 
 
 def export_glb(path):
-    """Armature + body + action as binary glTF (Blender's bundled exporter, sampled at every
-    frame, only the armature's own action)."""
+    """Armature + body + action as binary glTF (addon.exporters)."""
     _only_character()
-    bpy.ops.export_scene.gltf(filepath=str(path), export_format='GLB', use_selection=True,
-                              export_animations=True, export_force_sampling=True,
-                              export_animation_mode='ACTIVE_ACTIONS')
+    write_glb(path)
     return Path(path)

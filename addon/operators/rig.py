@@ -11,6 +11,7 @@ from bpy.props import PointerProperty, StringProperty
 from ...core.errors import MotionError
 from .. import action_io, rig as rig_io
 from ..armature import create_armature, find_smpl_armature, smpl_bone_map
+from ..exporters import write_fbx, write_glb
 
 EXPORT_KINDS = (".npz", ".bvh", ".fbx", ".glb")
 
@@ -155,17 +156,9 @@ def export_armature(context, obj, path):
     state, active = _select_only(context, obj)
     try:
         if ext == ".fbx":
-            bpy.ops.export_scene.fbx(filepath=path, use_selection=True,
-                                     object_types={'ARMATURE'}, add_leaf_bones=False,
-                                     bake_anim=True, bake_anim_use_all_actions=False,
-                                     bake_anim_use_nla_strips=False,
-                                     bake_anim_force_startend_keying=True,
-                                     bake_anim_simplify_factor=0.0)   # every frame as it is
+            write_fbx(path)
         else:
-            # only the armature's own action (the default exports every action in the file)
-            bpy.ops.export_scene.gltf(filepath=path, export_format='GLB', use_selection=True,
-                                      export_animations=True, export_force_sampling=True,
-                                      export_animation_mode='ACTIVE_ACTIONS')
+            write_glb(path)
     finally:
         for o, sel in state:
             o.select_set(sel)
