@@ -1,0 +1,61 @@
+"""Part-only requests (no global text) scored by the evaluators, at several guidance scales.
+
+    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4]
+
+A held-out set written for the question "does a higher guidance help requests that carry
+only part texts?" (the bench's per-part row has two tasks); 10 requests x 3 seeds, 6 s each.
+Prints the part accuracy per scale and per evaluator head.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.bench import score_recognition  # noqa: E402
+from core.evaluate import get_evaluator  # noqa: E402
+from core.generate import Request, generate  # noqa: E402
+
+CASES = [
+    ({"left_arm": "waves the left hand"}, {"left_arm": "wave", "right_arm": "idle"}),
+    ({"right_arm": "raises the right hand"}, {"right_arm": "raise", "left_arm": "idle"}),
+    ({"left_arm": "raises the left hand", "right_arm": "raises the right hand"},
+     {"left_arm": "raise", "right_arm": "raise"}),
+    ({"right_arm": "waves the right hand", "left_arm": "waves the left hand"},
+     {"left_arm": "wave", "right_arm": "wave"}),
+    ({"left_leg": "walks forward", "right_leg": "walks forward", "trajectory": "moves forward",
+      "left_arm": "waves the left hand"}, {"locomotion": "walk", "left_arm": "wave"}),
+    ({"left_leg": "runs", "right_leg": "runs", "trajectory": "moves forward quickly"},
+     {"locomotion": "run"}),
+    ({"left_leg": "stands still", "right_leg": "stands still", "right_arm": "waves the right hand",
+      "left_arm": "hangs relaxed at the side"}, {"right_arm": "wave", "left_arm": "idle",
+                                                  "locomotion": "stand"}),
+    ({"torso": "bows forward"}, {"torso": "bow"}),
+    ({"left_leg": "walks forward", "right_leg": "walks forward", "trajectory": "moves forward",
+      "right_arm": "raises the right hand"}, {"locomotion": "walk", "right_arm": "raise"}),
+    ({"left_arm": "raises the left hand", "left_leg": "stands still", "right_leg": "stands still"},
+     {"left_arm": "raise", "right_arm": "idle", "locomotion": "stand"}),
+]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--guidance", type=float, nargs="+", default=[2.5, 4.0])
+    args = ap.parse_args(argv)
+    ev = get_evaluator()
+    for g in args.guidance:
+        print(g, score(ev, g))
+
+
+def score(ev, g):
+    motions, tasks = [], []
+    for parts, expect in CASES:
+        for seed in (0, 1, 2):
+            motions.append(generate(Request(parts=parts, seconds=6.0, seed=seed, guidance=g))[0])
+            tasks.append({"kind": "per-part", "expect": expect})
+    r = score_recognition(ev, motions, tasks)
+    heads = {k[4:]: round(v, 2) for k, v in r.items() if k.startswith("acc_")}
+    return f"part accuracy {r['part_acc']:.3f}  {heads}"
+
+
+if __name__ == "__main__":
+    main()
