@@ -34,32 +34,13 @@ def _bpy():
     return bpy
 
 
-def _extension():
-    """The repository imported as the extension package (its addon/ code needs bpy)."""
-    import importlib.util
-    import sys
-    if "text2motion" in sys.modules:
-        return sys.modules["text2motion"]
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("text2motion", root / "__init__.py",
-                                                  submodule_search_locations=[str(root)])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["text2motion"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def export_blender(motion, out, rig=None, mapping="auto"):
     """Write .fbx / .glb of the SMPL armature playing `motion`, or of `rig` (a .fbx / .glb
     file) with the motion applied. Written beside `out` first, then renamed onto it."""
     bpy = _bpy()
-    ext = _extension()
-    import importlib
-    armature = importlib.import_module("text2motion.addon.armature")
-    action_io = importlib.import_module("text2motion.addon.action_io")
-    rig_io = importlib.import_module("text2motion.addon.rig")
-    ops = importlib.import_module("text2motion.addon.operators.rig")
-    del ext
+    from .blender_modules import addon_module
+    armature, action_io = addon_module("armature"), addon_module("action_io")
+    rig_io, ops = addon_module("rig"), addon_module("operators.rig")
     bpy.ops.wm.read_factory_settings(use_empty=True)
     context = bpy.context
     scene = context.scene

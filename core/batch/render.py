@@ -2,29 +2,16 @@
 contact sheet, and the Blender-format files, through the add-on's own modules (addon/preview.py,
 addon/body.py, addon/action_io.py).
 
-The add-on's modules are imported as the package `text2motion` (they import `..core`), but
-without running addon/__init__.py: that registers the UI, which a headless render needs not.
+The add-on's modules come through core.blender_modules (without registering the UI).
 """
 import contextlib
-import importlib
 import os
 import sys
-import types
 
-from ..paths import REPO_ROOT
+from ..blender_modules import addon_module
 from .worker import _timed as stage_timer
 
 SHEET_FRAMES, SHEET_COLUMNS = 6, 3      # the contact sheet: 6 frames, 3 a row
-
-
-def addon_module(name):
-    """text2motion.addon.NAME, loaded from this repository without registering the add-on."""
-    for pkg, folder in (("text2motion", REPO_ROOT), ("text2motion.addon", REPO_ROOT / "addon")):
-        if pkg not in sys.modules:
-            module = types.ModuleType(pkg)
-            module.__path__ = [str(folder)]
-            sys.modules[pkg] = module
-    return importlib.import_module(f"text2motion.addon.{name}")
 
 
 def note(job, seed):

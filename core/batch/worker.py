@@ -50,7 +50,6 @@ def run_job(job, out_dir, progress=None, force=False):
     stage_name = "check"
     staging = None
     try:
-        stage_name = "check"
         request = build_request(job)
         folder.mkdir(parents=True, exist_ok=True)
         _clear_partials(folder)
