@@ -12,7 +12,7 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        IntProperty, PointerProperty, StringProperty)
 
-from ..core.generate.request import MAX_SECONDS, MAX_VARIATIONS, PRESETS
+from ..core.generate.request import MAX_GUIDANCE, MAX_SECONDS, MAX_VARIATIONS, PRESETS
 from ..core.skeleton import PARTS
 
 # Blender enum items of the body parts: identifiers are the parts in capitals (LEFT_ARM).
@@ -97,7 +97,8 @@ class MotionSettings(bpy.types.PropertyGroup):
     variations: IntProperty(name="Variations", default=1, min=1, max=MAX_VARIATIONS)
     preset: EnumProperty(name="Preset", items=PRESET_ITEMS, default="QUALITY")
     guidance: FloatProperty(name="Guidance", default=PRESETS["quality"]["guidance"], min=0.0,
-                            max=10.0, description="How strongly the text steers the motion")
+                            max=MAX_GUIDANCE,
+                            description="How strongly the text steers the motion")
 
     armature: PointerProperty(name="Armature", type=bpy.types.Object, poll=_is_armature,
                               description="The SMPL armature that receives the motion")

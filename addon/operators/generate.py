@@ -11,11 +11,12 @@ from bpy.props import EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ...core.errors import MotionError
 from ...core.generate import Request, generate
-from ...core.generate.request import MAX_SECONDS, MAX_VARIATIONS
+from ...core.generate.request import MAX_GUIDANCE, MAX_SECONDS, MAX_VARIATIONS, PRESETS
 from ...core.skeleton import PARTS
 from .. import action_io, compat, curve as curve_io, jobs, preferences
 from ..armature import find_smpl_armature, smpl_bone_map
-from ..properties import PART_ITEMS, PRESET_ITEMS, edited_flag, edited_parts, fill_parts, show_decomposition
+from ..properties import (PART_ITEMS, PRESET_ITEMS, edited_flag, edited_parts, fill_parts,
+                          show_decomposition)
 
 ACTION_NAME_CHARS = 48      # Blender names hold 63 bytes; room for the seed suffix
 
@@ -35,11 +36,8 @@ def target_armature(context, op):
     s = context.scene.motion
     if op.properties.is_property_set("armature"):
         obj = find_smpl_armature(context, op.armature)
-    elif s.armature is not None:
-        obj = s.armature
-        smpl_bone_map(obj)
     else:
-        obj = find_smpl_armature(context)
+        obj = s.armature or find_smpl_armature(context)
     if obj is None:
         raise MotionError("no armature: pick one in the Character panel or press Create SMPL")
     smpl_bone_map(obj)
@@ -116,7 +114,8 @@ class MOTION_OT_generate(jobs.BackgroundOperator, bpy.types.Operator):
     curve: StringProperty(name="Curve", description="Curve object the pelvis follows ('' none)")
     start_frame: IntProperty(name="Start Frame", default=1)
     preset: EnumProperty(name="Preset", items=PRESET_ITEMS, default="QUALITY")
-    guidance: FloatProperty(name="Guidance", default=2.5, min=0.0, max=10.0)
+    guidance: FloatProperty(name="Guidance", default=PRESETS["quality"]["guidance"], min=0.0,
+                            max=MAX_GUIDANCE)
     style: StringProperty(name="Style")
 
     def prepare(self, context):
