@@ -56,8 +56,8 @@ train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
-# the retrieval-initialised variant, 4 and 20 steps); writes BENCHMARKS.md + JSON.
-GENERATORS := diffusion retrieval_init diffusion_steps4 diffusion_steps20
+# its draft preset, the retrieval-initialised variant, 4 and 20 steps); writes BENCHMARKS.md + JSON.
+GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps4 diffusion_steps20
 bench: dataset
 	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))
 

@@ -137,6 +137,13 @@ def test_given_part_text_overrides_the_decomposition():
     assert m.meta["parts"]["left_leg"] == "walks forward"
 
 
+def test_an_edit_carries_text_only_for_the_edited_parts(walk):
+    edit = {"base": walk.slice(0, 60), "parts": ["left_arm"], "frames": [10, 50]}
+    m = gen(text="a person waves the left hand", edit=edit)[0]
+    assert m.meta["parts"]["left_arm"] == "waves the left hand"
+    assert all(t is None for p, t in m.meta["parts"].items() if p != "left_arm")
+
+
 def test_progress_reports_and_cancels():
     seen = []
     gen(text="a person walks", progress=lambda f, msg: seen.append(f))
@@ -200,6 +207,20 @@ def test_long_motion_has_no_seam_between_windows():
     seams = [int(160 * 1.5), int(280 * 1.5)]
     around = np.concatenate([acc[s - 3:s + 3] for s in seams])
     assert around.max() < 4 * np.percentile(acc, 99)
+
+
+def test_smoothing_filters_each_group_by_its_own_width_and_never_the_contacts():
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal((80, R.FEATURES))
+    x[:, R.CONTACTS] = rng.random((80, 4)) > 0.5
+    sig = {"root_xy": 3.0, "height": 0.0, "heading": 1.0, "pose": 2.0}
+    y = P.smooth_features(x, sig)
+    assert np.array_equal(y[:, 2], x[:, 2])                        # sigma 0: untouched
+    assert np.array_equal(y[:, R.CONTACTS], x[:, R.CONTACTS])
+    rough = lambda a: np.abs(np.diff(a, 2, axis=0)).mean()          # noqa: E731
+    assert rough(y[:, 0:2]) < rough(y[:, 5:11]) < rough(y[:, 3:5]) < 0.5 * rough(x[:, 3:5])
+    const = np.ones((30, R.FEATURES))                              # a constant stays itself
+    assert np.allclose(P.smooth_features(const, sig), const)
 
 
 # ---- post-processing ----------------------------------------------------------------------------

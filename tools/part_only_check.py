@@ -1,6 +1,6 @@
 """Part-only requests (no global text) scored by the evaluators, at several guidance scales.
 
-    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4]
+    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR]
 
 A held-out set written for the question "does a higher guidance help requests that carry
 only part texts?" (the bench's per-part row has two tasks); 10 requests x 3 seeds, 6 s each.
@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, 
 from core.bench import score_recognition  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
 from core.generate import Request, generate  # noqa: E402
+from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 
 CASES = [
     ({"left_arm": "waves the left hand"}, {"left_arm": "wave", "right_arm": "idle"}),
@@ -40,17 +41,20 @@ CASES = [
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--guidance", type=float, nargs="+", default=[2.5, 4.0])
+    ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
     args = ap.parse_args(argv)
     ev = get_evaluator()
+    model = get_model(args.model)
     for g in args.guidance:
-        print(g, score(ev, g))
+        print(g, score(ev, g, model))
 
 
-def score(ev, g):
+def score(ev, g, model=None):
     motions, tasks = [], []
     for parts, expect in CASES:
         for seed in (0, 1, 2):
-            motions.append(generate(Request(parts=parts, seconds=6.0, seed=seed, guidance=g))[0])
+            motions.append(generate(Request(parts=parts, seconds=6.0, seed=seed, guidance=g),
+                                    model=model)[0])
             tasks.append({"kind": "per-part", "expect": expect})
     r = score_recognition(ev, motions, tasks)
     heads = {k[4:]: round(v, 2) for k, v in r.items() if k.startswith("acc_")}

@@ -1,6 +1,7 @@
 """The shipped generator as bench generators (`python -m core bench --generator MODULE:FN`).
 
     diffusion            the product: DDIM from noise, the request's preset (10 steps)
+    diffusion_draft      the draft preset (fewer steps, for speed)
     diffusion_steps4/20  the same network with 4 or 20 sampler steps (ablation)
     retrieval_init       SDEdit: start from the retrieval baseline's clip, noise level 0.6
     GENERATOR_DIR=...    environment variable: score another trained model folder (ablations)
@@ -10,7 +11,7 @@ A bench task (core.bench) maps onto a Request field by field.
 import os
 
 from .pipeline import generate
-from .request import Request
+from .request import PRESETS, Request
 from .sampler import MODEL_DIR, get_model
 
 
@@ -49,8 +50,13 @@ def diffusion_steps20(task, seed=0):
     return _run(task, seed, steps=20)
 
 
-diffusion_steps4.name = "generator, 4 steps (draft)"
+def diffusion_draft(task, seed=0):
+    return _run(task, seed, preset="draft")
+
+
+diffusion_steps4.name = "generator, 4 steps"
 diffusion_steps20.name = "generator, 20 steps"
+diffusion_draft.name = f"generator, draft preset ({PRESETS['draft']['steps']} steps)"
 
 
 _bank = {}

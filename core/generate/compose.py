@@ -14,7 +14,20 @@ from .sampler import Conditioning
 
 
 def plan(request):
-    """[{"text": global or None, "parts": {part: text}, "weight"}] for a validated request."""
+    """[{"text": global or None, "parts": {part: text or None}, "weight"}] for a validated
+    request. In a regional edit the parts outside it carry no text (None: the dropped token):
+    their motion is known, and a decomposition's "stands still" for the legs of a walking base
+    contradicts it (held-out edits: 0.04 of the edited arms recognised with those texts, 0.25
+    without, `tools/edit_check.py`)."""
+    periods = _plan(request)
+    if request.edit is not None:
+        for p in periods:
+            p["parts"] = {k: (t if k in request.edit["parts"] else None)
+                          for k, t in p["parts"].items()}
+    return periods
+
+
+def _plan(request):
     if request.text:
         from ..text.decompose import decompose
         d = decompose(request.text, style=request.style)

@@ -62,7 +62,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     _report(progress, 0.95, "post-processing")
     out = []
     for k, seed in enumerate(seeds):
-        m = _finish(x[k], req, n_out, fps_m, origin, yaw, path)
+        m = _finish(x[k], req, n_out, fps_m, origin, yaw, path, model.config.get("smooth"))
         m.meta = _meta(req, periods, seed, model)
         out.append(m)
     t3 = time.perf_counter()
@@ -197,12 +197,13 @@ def guidance_per_channel(g):
     return out
 
 
-def _finish(x, req, n_out, fps_m, origin, yaw, path):
+def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
     """Features of one variation -> the output Motion with every constraint exact."""
     base = req.edit["base"] if req.edit is not None else None
     offsets = base.offsets if base is not None else None
     kw = {} if offsets is None else {"offsets": offsets}
-    m, contacts = R.features_to_motion(P.smooth_features(x), fps_m, (*origin, 0.0), yaw, **kw)
+    x = P.smooth_features(x, model_smooth)
+    m, contacts = R.features_to_motion(x, fps_m, (*origin, 0.0), yaw, **kw)
     out = resample(m, req.fps)
     idx = np.minimum(np.round(np.arange(out.num_frames) * fps_m / req.fps).astype(int),
                      len(contacts) - 1)

@@ -12,27 +12,41 @@ from .. import quat as Q
 from ..skeleton import JOINT_INDEX, PART_INDICES
 from .representation import CONTACTS, split_pelvis
 
-BLEND_SECONDS = 0.25          # seam blend inside an edited range
-# Temporal Gaussian on the sampled features (model frames). The network's samples carry
-# broadband frame-to-frame noise (jerk 15-20x the data's); sigma 2 frames at 20 fps (0.1 s)
-# brings it to ~1.6x and keeps 92 % of a wave's amplitude (measured, BENCHMARKS.md).
-SMOOTH_SIGMA = 2.0
+# seam blend inside an edited range: 0.25 s left the bench's edits at 2.25x the base's
+# acceleration at the seam, 0.4 s at 1.75x (held-out edits 1.59x -> 1.42x; tools/edit_check.py)
+BLEND_SECONDS = 0.4
+# Temporal Gaussian on the sampled features, sigma in model frames per channel group. The
+# network's ground position jitters most (forward speed 2x the data's spread, mostly above
+# 3 Hz) while the pelvis height carries the gait's 2 Hz bob, which a wide filter flattens
+# (the evaluators read it: real clips filtered at sigma 2 everywhere score FID 118 instead of
+# 12). Chosen on the held-out captions (FID, jerk; BENCHMARKS.md) and copied into each
+# exported model's config.json ("smooth"), which the sampler then uses.
+SMOOTH = {"root_xy": 2.0, "height": 0.5, "heading": 1.0, "pose": 0.5}
+SMOOTH_CHANNELS = {"root_xy": slice(0, 2), "height": slice(2, 3), "heading": slice(3, 5),
+                   "pose": slice(5, CONTACTS.start)}
+
 LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", (0, 1)),
         "right_leg": ("right_hip", "right_knee", "right_ankle", (2, 3))}
 
 
-def smooth_features(x, sigma=SMOOTH_SIGMA):
-    """Features (T, F) low-passed along time (edges held), contacts left as they are."""
+def smooth_features(x, sigmas=None):
+    """Features (T, F) low-passed along time per channel group (edges held; contacts left
+    as they are); sigmas: {group: frames}, SMOOTH where a group is not given."""
+    out = x.copy()
+    for group, ch in SMOOTH_CHANNELS.items():
+        out[:, ch] = gaussian(x[:, ch], dict(SMOOTH, **(sigmas or {}))[group])
+    return out
+
+
+def gaussian(x, sigma):
+    """(T, C) filtered along T by a Gaussian of `sigma` frames, the edges held."""
     r = int(np.ceil(3 * sigma))
     if sigma <= 0 or len(x) < 2:
         return x
     w = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
     w /= w.sum()
-    n = CONTACTS.start
-    pad = np.pad(x[:, :n], ((r, r), (0, 0)), mode="edge")
-    out = x.copy()
-    out[:, :n] = sum(w[i] * pad[i:i + len(x)] for i in range(2 * r + 1))
-    return out
+    pad = np.pad(x, ((r, r), (0, 0)), mode="edge")
+    return sum(w[i] * pad[i:i + len(x)] for i in range(2 * r + 1))
 
 
 def _ramp(n, start, stop, blend):

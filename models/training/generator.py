@@ -1,7 +1,7 @@
 """Train the part-aware masked motion generator and export it to ONNX (torch: training env only).
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
-        [--steps N] [--batch B] [--no-composites] [--work DIR] [--fresh]
+        [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--work DIR] [--fresh]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -12,8 +12,13 @@ two frames a token, that sees
   frame attending only to its own period's tokens ("A, then B" samples are two clips joined);
 - composites the data never shows (a wave clip's arms on a walk), labelled part by part.
 Text is dropped at random (all of it, the global text, single parts) for classifier-free
-guidance. Progress and ETA go to the terminal; a checkpoint is written every few minutes to
---work, and a rerun resumes from it (same seed, same batches).
+guidance. Two stages: (1) x0 + velocity MSE; (2) a fine-tune that adds a learned temporal
+filter on the output and derivative losses in the data's own units (against the token head's
+frame-to-frame jitter), samples contents by the square root of their clip counts (the rare
+walk-back, walk-left/right, bow ...) and trains half the composites as edits of their pasted
+arms (so an edit's text is heard when the known body says nothing of the arm). Progress and
+ETA go to the terminal; a checkpoint is written every few minutes to --work, and a rerun
+resumes from it (same seed, same batches).
 """
 import argparse
 import json
@@ -32,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 
 from core.dataset import TRAIN_FPS, load  # noqa: E402
 from core.generate import representation as R  # noqa: E402
+from core.generate.postprocess import SMOOTH  # noqa: E402
 from core.generate.schedule import alpha_bar  # noqa: E402
 from core.paths import DEFAULT_CACHE, GENERATOR_DIR  # noqa: E402
 from core.skeleton import PARTS  # noqa: E402
@@ -49,6 +55,8 @@ CONFIG = {
     "width": 256, "layers": 4, "heads": 4, "ff": 768,
     "text_dim": 384, "slots": list(SLOTS),
     "diffusion_steps": 1000,
+    "out_conv": 5,                   # frames of the output's learned temporal filter
+    "smooth": dict(SMOOTH),          # the sampler's post-filter this model was measured with
 }
 CAPTIONS_PER_CLIP = 6
 P_KIND = {"single": 0.45, "composite": 0.30, "sequence": 0.25}
@@ -125,6 +133,13 @@ class Denoiser(nn.Module):
         nn.init.normal_(self.slot, std=0.02)
         nn.init.normal_(self.null, std=0.02)
         nn.init.normal_(self.sink, std=0.02)
+        # a residual per-channel filter over frames (made last, so the other weights start
+        # as before it existed): the token head alone makes the two frames of a token
+        # zig-zag against their neighbours (45x real's energy at 10 Hz). Zero = no filter.
+        kc = cfg.get("out_conv", 0)
+        self.smooth = nn.Conv1d(F_, F_, kc, groups=F_, bias=False) if kc else None
+        if self.smooth is not None:
+            nn.init.zeros_(self.smooth.weight)
 
     def forward(self, x_t, known, mask, t, valid, period, text, text_null, text_period):
         """x_t, known, mask: (B, L, F) normalised; t: (B,) in [0, 1); valid: (B, L) 0/1;
@@ -149,7 +164,12 @@ class Denoiser(nn.Module):
         cross_bias = (1.0 - seen) * -1e4
         for blk in self.blocks:
             h = blk(h, self_bias, tok, cross_bias)
-        return self.out(self.norm(h)).reshape(B, L, self.F)
+        y = self.out(self.norm(h)).reshape(B, L, self.F)
+        if self.smooth is not None:
+            r = self.smooth.kernel_size[0] // 2
+            yt = F.pad(y.transpose(1, 2), (r, r), mode="replicate")
+            y = y + self.smooth(yt).transpose(1, 2)
+        return y
 
 
 # ---- data ----------------------------------------------------------------------------------
@@ -169,7 +189,9 @@ class Data:
             log(f"prepared data from {prep}")
         else:
             self._prepare(cache, prep, log)
-        self.mean, self.std = self._stats()
+        self.mean, self.std, self.vel_std, self.acc_std = self._stats()
+        counts = {c: self.contents.count(c) for c in set(self.contents)}
+        self.content_count = np.array([counts[c] for c in self.contents], dtype=np.float64)
 
     def _prepare(self, cache, prep, log):
         from core.text.captions import primary_part, sample_caption
@@ -231,14 +253,20 @@ class Data:
         log(f"prepared in {time.perf_counter() - t0:.0f} s -> {prep}")
 
     def _stats(self):
-        """Per-channel mean/std of canonical windows (root and heading depend on the crop)."""
+        """Per-channel mean/std of canonical windows (root and heading depend on the crop),
+        and the std of their frame-to-frame velocity and acceleration once normalised (the
+        fine-tune stage's derivative losses are in those units)."""
         rng = np.random.default_rng(SEED + 1)
         xs = [self.window(int(rng.integers(len(self.lengths))), rng)[0] for _ in range(2000)]
         x = np.concatenate(xs)
         mean, std = x.mean(0), x.std(0)
         std = np.maximum(std, 1e-2)
         mean[R.CONTACTS], std[R.CONTACTS] = 0.5, 0.5
-        return mean.astype(np.float32), std.astype(np.float32)
+        n = [(w - mean) / std for w in xs]
+        vel = np.concatenate([np.diff(w, 1, axis=0) for w in n]).std(0)
+        acc = np.concatenate([np.diff(w, 2, axis=0) for w in n]).std(0)
+        floor = lambda v: np.maximum(v, 0.1 * np.median(v)).astype(np.float32)  # noqa: E731
+        return mean.astype(np.float32), std.astype(np.float32), floor(vel), floor(acc)
 
     # -- one clip crop in its canonical frame
     def clip(self, i):
@@ -254,8 +282,17 @@ class Data:
     def caption(self, i, rng):
         return self.cap[i, int(rng.integers(CAPTIONS_PER_CLIP))]
 
+    def pick(self, rng, balance=0.0):
+        """A clip index: uniform over clips, or with balance b each clip weighted by
+        count(its content) ** -b (b = 0.5: a content's share grows as the square root of its
+        clip count, so the 22-clip walk-back is seen 5x more often than uniform sampling)."""
+        if not balance:
+            return int(rng.integers(len(self.lengths)))
+        w = self.content_count ** -balance
+        return int(rng.choice(len(w), p=w / w.sum()))
+
     # -- samples
-    def sample(self, rng, composites=True):
+    def sample(self, rng, composites=True, balance=0.0, arm_edits=0.0):
         W = CONFIG["window"]
         kinds = list(P_KIND)
         p = np.array([P_KIND[k] for k in kinds])
@@ -266,6 +303,7 @@ class Data:
         period = np.zeros(W, dtype=np.int64)
         text = np.zeros((2, len(SLOTS)), dtype=np.int64)
         periods = 1
+        pasted = []
         if kind == "composite":
             c = self.comp_text[int(rng.integers(len(self.comp_text)))]
             b, kb, dn, kd, g, moved = (int(v) for v in c)
@@ -281,11 +319,11 @@ class Data:
                     ch = R.PART_CHANNELS[a]
                     xb[:, ch] = arms[:, ch]
                     row[1 + PARTS.index(a)] = drow[1 + PARTS.index(a)]
+                    pasted.append(a)
             row[0] = g
             x[:n], text[0] = xb, row
         elif kind == "sequence":
-            a = int(rng.integers(len(self.lengths)))
-            b = int(rng.integers(len(self.lengths)))
+            a, b = self.pick(rng, balance), self.pick(rng, balance)
             na = int(rng.integers(W // 4, 3 * W // 4))
             xa, na = self.window(a, rng, na)
             xb, nb = self.window(b, rng, W - na)
@@ -296,13 +334,16 @@ class Data:
             text[0], text[1] = self.caption(a, rng), self.caption(b, rng)
             periods = 2
         else:
-            i = int(rng.integers(len(self.lengths)))
+            i = self.pick(rng, balance)
             xa, n = self.window(i, rng)
             x[:n], text[0] = xa, self.caption(i, rng)
         valid = np.zeros(W, dtype=np.float32)
         valid[:n] = 1.0
         period[n:] = period[n - 1]
-        mask = sample_mask(rng, n, W)
+        if pasted and rng.random() < arm_edits:
+            mask = arm_edit_mask(rng, n, W, pasted)
+        else:
+            mask = sample_mask(rng, n, W)
         null = np.zeros((2, len(SLOTS)), dtype=np.float32)
         u = rng.random()
         if u < 0.10:
@@ -318,8 +359,9 @@ class Data:
             tperiod[len(SLOTS):] = 5                          # never attended
         return x, valid, period, text.reshape(-1), null.reshape(-1), tperiod, mask
 
-    def batch(self, rng, size, composites=True):
-        cols = list(zip(*[self.sample(rng, composites) for _ in range(size)]))
+    def batch(self, rng, size, composites=True, balance=0.0, arm_edits=0.0):
+        cols = list(zip(*[self.sample(rng, composites, balance, arm_edits)
+                          for _ in range(size)]))
         x, valid, period, text, null, tperiod, mask = (np.stack(c) for c in cols)
         x = (x - self.mean) / self.std
         return {"x0": torch.from_numpy(x.astype(np.float32)),
@@ -345,6 +387,18 @@ def join(xa, xb, blend=8):
     keep = np.r_[2:R.FEATURES]                    # poses and height fade; x, y continue
     y[:k, keep] = (1 - w) * xa[-1, keep] + w * y[:k, keep]
     return y
+
+
+def arm_edit_mask(rng, n, W, arms):
+    """A regional edit of a composite's pasted arms: the body around them is known, yet says
+    nothing of what they do (a wave donor on a walk), so only the text can; plain clips'
+    edits let the known body predict the arm (a walk's swing) and the text goes unheard."""
+    m = np.zeros((W, R.FEATURES), dtype=bool)
+    m[:n] = True
+    a = int(rng.integers(0, max(1, n // 2)))
+    b = int(rng.integers(min(n, a + 20), n + 1))
+    m[a:b, R.part_mask(arms)] = False
+    return m
 
 
 def sample_mask(rng, n, W):
@@ -381,8 +435,12 @@ def sample_mask(rng, n, W):
     return m
 
 
-# ---- training ------------------------------------------------------------------------------
-def loss_fn(model, b, ab, rng_t):
+# ---- training ----------------------------------------------------------------------------
+def loss_fn(model, b, ab, rng_t, deriv=None):
+    """x0 MSE (known channels at 0.1, root and heading at 2x) plus a velocity MSE. deriv =
+    (vel_std, acc_std) tensors: the fine-tune stage's velocity and acceleration errors in
+    units of the data's own per-channel derivative spread instead, so a channel that moves
+    slowly (the root) is not free to jitter."""
     x0, mask, valid = b["x0"], b["mask"], b["valid"]
     B = x0.shape[0]
     t = torch.from_numpy(rng_t.integers(0, len(ab), size=B))
@@ -396,11 +454,96 @@ def loss_fn(model, b, ab, rng_t):
     err = (pred - x0) ** 2
     vel = ((pred[:, 1:] - pred[:, :-1]) - (x0[:, 1:] - x0[:, :-1])) ** 2
     wv = w[:, 1:] * valid[:, :-1, None]
-    return (err * w).sum() / w.sum() + (vel * wv).sum() / wv.sum()
+    if deriv is None:
+        return (err * w).sum() / w.sum() + (vel * wv).sum() / wv.sum()
+    vel_std, acc_std = deriv
+    d2 = lambda y: y[:, 2:] - 2 * y[:, 1:-1] + y[:, :-2]  # noqa: E731
+    acc = ((d2(pred) - d2(x0)) / acc_std) ** 2
+    wa = wv[:, 1:] * valid[:, :-2, None]
+    return ((err * w).sum() / w.sum() + DERIV_WEIGHT * (vel / vel_std ** 2 * wv).sum() / wv.sum()
+            + DERIV_WEIGHT * (acc * wa).sum() / wa.sum())
 
 
 CHANNEL_WEIGHT = torch.ones(R.FEATURES)
 CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
+FINETUNE_STEPS = 3000
+FINETUNE_BALANCE = 0.5
+FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of their arms
+DERIV_WEIGHT = 0.05                 # fine-tune: each derivative term about the x0 term's size
+
+
+def _lr(base, step, steps, warmup):
+    return base * min(1.0, (step + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * step / steps))
+
+
+class Stage:
+    """One optimisation stage: its checkpoint (resumable: every step's randomness is a
+    function of seed, stage and step), schedule and loss."""
+
+    def __init__(self, name, ckpt, steps, lr, warmup, deriv=None, train_filter=False,
+                 balance=0.0, arm_edits=0.0):
+        self.name, self.ckpt, self.steps, self.lr, self.warmup = name, ckpt, steps, lr, warmup
+        self.deriv, self.train_filter, self.balance = deriv, train_filter, balance
+        self.arm_edits = arm_edits
+
+
+def run_stage(stage, model, ema, data, ab, args, index, start=None):
+    params = [p for n, p in model.named_parameters()
+              if stage.train_filter or not n.startswith("smooth.")]
+    opt = torch.optim.AdamW(params, lr=stage.lr, weight_decay=0.01)
+    step, elapsed = 0, 0.0
+    if stage.ckpt.is_file() and not args.fresh:
+        st = torch.load(stage.ckpt, weights_only=False)
+        model.load_state_dict(st["model"], strict=False)   # stage 1 predates the filter
+        ema.load_state_dict(st["ema"], strict=False)
+        opt.load_state_dict(st["opt"])
+        step, elapsed = st["step"], st["elapsed"]
+        print(f"{stage.name}: resumed from {stage.ckpt} at step {step}", flush=True)
+    elif start is not None:
+        model.load_state_dict(start["model"], strict=False)
+        ema.load_state_dict(start["ema"], strict=False)
+    t_last = time.perf_counter()
+    last_save = t_last
+    losses = []
+    snapshots = {int(v) for v in args.snapshots.split(",") if v.strip()} if index == 0 else set()
+    stop = min(stage.steps, args.stop_at or stage.steps) if index == 0 else stage.steps
+    while step < stop:
+        rng = np.random.default_rng([SEED, step] if index == 0 else [SEED, index, step])
+        torch.manual_seed(SEED * 100003 + step + 7919 * index)
+        b = data.batch(rng, args.batch, composites=not args.no_composites,
+                       balance=stage.balance, arm_edits=stage.arm_edits)
+        lr = _lr(stage.lr, step, stage.steps, stage.warmup)
+        for g in opt.param_groups:
+            g["lr"] = lr
+        model.train()
+        loss = loss_fn(model, b, ab, rng, stage.deriv)
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(params, 1.0)
+        opt.step()
+        with torch.no_grad():
+            decay = min(0.999, (1 + step) / (10 + step))
+            for pe, pm in zip(ema.parameters(), model.parameters()):
+                pe.mul_(decay).add_(pm.detach(), alpha=1 - decay)
+        losses.append(loss.item())
+        step += 1
+        now = time.perf_counter()
+        elapsed += now - t_last
+        t_last = now
+        if step % 50 == 0 or step == stage.steps:
+            rate = elapsed / step
+            print(f"{stage.name} step {step}/{stage.steps} loss {np.mean(losses[-50:]):.4f} "
+                  f"lr {lr:.2e} {elapsed / 60:.1f} min, ETA {(stage.steps - step) * rate / 60:.1f}"
+                  f" min", flush=True)
+        if now - last_save > 300 or step == stop:
+            torch.save({"model": model.state_dict(), "ema": ema.state_dict(),
+                        "opt": opt.state_dict(), "step": step, "elapsed": elapsed}, stage.ckpt)
+            last_save = now
+        if step in snapshots:           # for ablations at equal steps and schedule
+            torch.save({"ema": ema.state_dict(), "step": step, "elapsed": elapsed},
+                       stage.ckpt.with_name(f"{stage.ckpt.stem}-{step}.pt"))
+    final = float(np.mean(losses[-200:])) if losses else None
+    return step, elapsed, final
 
 
 def train(args):
@@ -413,68 +556,31 @@ def train(args):
     model = Denoiser(cfg)
     ema = Denoiser(cfg)
     ema.load_state_dict(model.state_dict())
-    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=0.01)
     ab = alpha_bar(cfg["diffusion_steps"])
-    ckpt = work / ("checkpoint" + ("-nocomp" if args.no_composites else "") + ".pt")
-    step, elapsed = 0, 0.0
-    if ckpt.is_file() and not args.fresh:
-        st = torch.load(ckpt, weights_only=False)
-        model.load_state_dict(st["model"])
-        ema.load_state_dict(st["ema"])
-        opt.load_state_dict(st["opt"])
-        step, elapsed = st["step"], st["elapsed"]
-        print(f"resumed from {ckpt} at step {step}", flush=True)
+    tag = "-nocomp" if args.no_composites else ""
+    deriv = (torch.from_numpy(data.vel_std), torch.from_numpy(data.acc_std))
+    stages = [Stage("stage 1", work / f"checkpoint{tag}.pt", args.steps, args.lr, 500),
+              Stage("stage 2 (fine-tune)", work / f"checkpoint{tag}-ft.pt",
+                    args.finetune_steps, args.lr / 2, 100, deriv=deriv, train_filter=True,
+                    balance=args.finetune_balance, arm_edits=FINETUNE_ARM_EDITS)]
     params = sum(p.numel() for p in model.parameters())
-    print(f"generator: {params / 1e6:.2f} M parameters, {args.steps} steps of {args.batch} "
-          f"windows x {cfg['window']} frames", flush=True)
-    t_last = time.perf_counter()
-    last_save = t_last
-    losses = []
-    snapshots = {int(v) for v in args.snapshots.split(",") if v.strip()}
-    stop = min(args.steps, args.stop_at or args.steps)
-    while step < stop:
-        # every step's randomness is a function of (seed, step): a resumed run continues alike
-        rng = np.random.default_rng([SEED, step])
-        torch.manual_seed(SEED * 100003 + step)
-        b = data.batch(rng, args.batch, composites=not args.no_composites)
-        lr = args.lr * min(1.0, (step + 1) / 500) * 0.5 * (1 + math.cos(math.pi * step / args.steps))
-        for g in opt.param_groups:
-            g["lr"] = lr
-        model.train()
-        loss = loss_fn(model, b, ab, rng)
-        opt.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
-        with torch.no_grad():
-            decay = min(0.999, (1 + step) / (10 + step))
-            for pe, pm in zip(ema.parameters(), model.parameters()):
-                pe.mul_(decay).add_(pm.detach(), alpha=1 - decay)
-        losses.append(loss.item())
-        step += 1
-        now = time.perf_counter()
-        elapsed += now - t_last
-        t_last = now
-        if step % 50 == 0 or step == args.steps:
-            rate = elapsed / step
-            print(f"step {step}/{args.steps} loss {np.mean(losses[-50:]):.4f} lr {lr:.2e} "
-                  f"{elapsed / 60:.1f} min, ETA {(args.steps - step) * rate / 60:.1f} min",
-                  flush=True)
-        if now - last_save > 300 or step == stop:
-            torch.save({"model": model.state_dict(), "ema": ema.state_dict(),
-                        "opt": opt.state_dict(), "step": step, "elapsed": elapsed}, ckpt)
-            last_save = now
-        if step in snapshots:           # for ablations at equal steps and schedule
-            torch.save({"ema": ema.state_dict(), "step": step, "elapsed": elapsed},
-                       ckpt.with_name(f"{ckpt.stem}-{step}.pt"))
-    if step < args.steps:
-        print(f"stopped at step {step} (--stop-at); checkpoint {ckpt}", flush=True)
-        return
+    print(f"generator: {params / 1e6:.2f} M parameters, {args.steps} + {args.finetune_steps} "
+          f"steps of {args.batch} windows x {cfg['window']} frames", flush=True)
+    done = []
+    for i, stage in enumerate(stages):
+        if stage.steps <= 0:
+            continue
+        start = {"model": model.state_dict(), "ema": ema.state_dict()} if i else None
+        step, elapsed, final = run_stage(stage, model, ema, data, ab, args, i, start)
+        if step < stage.steps:
+            print(f"stopped at step {step} (--stop-at); checkpoint {stage.ckpt}", flush=True)
+            return
+        done.append({"steps": step, "minutes": round(elapsed / 60, 1), "final_loss": final})
     cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
-                "trained": {"steps": step, "batch": args.batch, "minutes": round(elapsed / 60, 1),
+                "trained": {"stages": done, "batch": args.batch,
+                            "minutes": round(sum(d["minutes"] for d in done), 1),
                             "composites": not args.no_composites, "threads": args.threads,
-                            "parameters": params, "final_loss": float(np.mean(losses[-200:]))
-                            if losses else None}})
+                            "parameters": params}})
     export(ema.eval(), cfg, Path(args.out), data)
 
 
@@ -528,6 +634,10 @@ def main(argv=None):
     ap.add_argument("--work", default=str(Path(DEFAULT_CACHE) / "generator"),
                     help="prepared data and checkpoints (outside the repository)")
     ap.add_argument("--steps", type=int, default=6000)
+    ap.add_argument("--finetune-steps", type=int, default=FINETUNE_STEPS,
+                    help="stage 2: derivative losses and the output filter (0: none)")
+    ap.add_argument("--finetune-balance", type=float, default=FINETUNE_BALANCE,
+                    help="stage 2: clip weight count(content) ** -B (0: uniform over clips)")
     ap.add_argument("--batch", type=int, default=48)
     ap.add_argument("--lr", type=float, default=4e-4)
     ap.add_argument("--threads", type=int, default=2)
@@ -552,7 +662,7 @@ def export_checkpoint(args):
     st = torch.load(ckpt, weights_only=False)
     cfg = dict(CONFIG)
     ema = Denoiser(cfg)
-    ema.load_state_dict(st["ema"])
+    ema.load_state_dict(st["ema"], strict=False)        # a stage-1 file has no filter
     cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
                 "trained": {"steps": st["step"], "batch": args.batch,
                             "minutes": round(st["elapsed"] / 60, 1),

@@ -1,0 +1,69 @@
+"""Regional arm edits of held-out real clips, scored on the edited frames by the evaluators.
+
+    .venv/bin/python tools/edit_check.py [--model DIR] [--cache DIR]
+
+The bench has two edit tasks on one walk, classified over the whole clip; this is a wider
+held-out set for the question "is the edited arm doing what the text says?": 5 arm edits
+(wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
+another walk) made 6 s long at 30 fps, one seed per clip. Prints the part accuracy of the
+edited range alone and of the whole clip.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core.bench import score_recognition  # noqa: E402
+from core.dataset import load  # noqa: E402
+from core.evaluate import get_evaluator  # noqa: E402
+from core.generate import Request, generate  # noqa: E402
+from core.generate.retrieval import loop_to_length  # noqa: E402
+from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
+from core.paths import DEFAULT_CACHE  # noqa: E402
+
+BASES = ("walk", "run", "walk-turn-left", "walk")
+FRAMES = (30, 150)
+EDITS = [
+    ("waves the left hand", ["left_arm"], {"left_arm": "wave"}),
+    ("waves the right hand", ["right_arm"], {"right_arm": "wave"}),
+    ("raises both hands", ["left_arm", "right_arm"], {"left_arm": "raise", "right_arm": "raise"}),
+    ("raises the right hand", ["right_arm"], {"right_arm": "raise"}),
+    ("raises the left hand", ["left_arm"], {"left_arm": "raise"}),
+]
+
+
+def bases(clips):
+    out = []
+    for content in BASES:
+        same = [c for c in clips if c.labels["content"] == content and not c.labels["mirrored"]]
+        out.append(loop_to_length(same[len(out) % len(same)].motion.resample(30.0), 180))
+    return out
+
+
+def score(ev, model, clips):
+    inside, whole, tasks = [], [], []
+    a, b = FRAMES
+    for seed, base in enumerate(bases(clips)):
+        for text, parts, expect in EDITS:
+            req = Request(text=text, edit={"base": base, "parts": parts, "frames": [a, b]},
+                          seed=seed)
+            m = generate(req, model=model)[0]
+            inside.append(m.slice(a, b))
+            whole.append(m)
+            tasks.append({"kind": "edit", "expect": expect})
+    return (score_recognition(ev, inside, tasks)["part_acc"],
+            score_recognition(ev, whole, tasks)["part_acc"])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
+    ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    args = ap.parse_args(argv)
+    inside, whole = score(get_evaluator(), get_model(args.model), load(args.cache, "test"))
+    print(f"{len(BASES) * len(EDITS)} edits: part accuracy on the edited frames {inside:.3f}, "
+          f"over the whole clip {whole:.3f}")
+
+
+if __name__ == "__main__":
+    main()
