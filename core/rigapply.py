@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import footpin
 from . import quat as Q
 from .errors import MotionError
 from .retarget import (CONTACT_HEIGHT, _FROM_POSITIONS, resolve_mapping, retarget_joints,
@@ -159,6 +160,7 @@ class RigPose:
     heads: np.ndarray           # (T, B, 3) predicted pose heads, armature space
     mapping: dict               # smpl joint -> bone name or None
     scale: float                # rig units per SMPL metre (leg-length ratio)
+    world: np.ndarray = None    # (T, B, 4) predicted pose rotations, armature space
 
 
 def _ground(rig_toes, smpl_toes, contact_height):
@@ -171,9 +173,10 @@ def _ground(rig_toes, smpl_toes, contact_height):
     return float(0.5 * (diff.min() + diff.max()))
 
 
-def apply_motion(motion, rig, mapping="auto"):
+def apply_motion(motion, rig, mapping="auto", pin_feet=False):
     """RigPose playing `motion` (contract frame, metres) on `rig`. The rig's rest is read,
-    never changed; the motion plays in the rig's contract frame (its object's placement)."""
+    never changed; the motion plays in the rig's contract frame (its object's placement).
+    pin_feet: the rig's ankles held where the SMPL feet are in contact (core.footpin)."""
     idx, tips = map_rig(rig, mapping)
     C = contract_frame(rig, idx)
     smpl_rest = smpl_rest_positions(motion.offsets)
@@ -219,6 +222,10 @@ def apply_motion(motion, rig, mapping="auto"):
     dz = _ground(rig_toes, scale * smpl_toes, scale * CONTACT_HEIGHT)
     heads += dz * up
     root = root + dz * up
+    if pin_feet:        # the optional IK pass: the rig's ankles held on the contact runs
+        legs = {s: tuple(idx[s + k] for k in ("hip", "knee", "ankle"))
+                for s in ("left_", "right_")}
+        G, heads = footpin.pin_feet(G, heads, rig.parents, legs, P, motion.fps)
     basis = np.empty((T, B, 4))
     for b in range(B):
         p = rig.parents[b]
@@ -231,7 +238,7 @@ def apply_motion(motion, rig, mapping="auto"):
     location = Q.rotate(np.broadcast_to(Q.conj(R[pelvis]), (T, 4)), root - rig.heads[pelvis])
     keyed = sorted({a for b in bone_joint for a in _ancestors(rig.parents, b)})
     names = {j: (None if i is None else rig.names[i]) for j, i in idx.items()}
-    return RigPose(basis, keyed, pelvis, location, heads, names, float(scale))
+    return RigPose(basis, keyed, pelvis, location, heads, names, float(scale), G)
 
 
 def _ancestors(parents, b):
@@ -299,3 +306,296 @@ def pose_to_smpl(rig, heads, rotations, fps, mapping="auto", tails=None):
     meta = {"source_armature": rig.path, "mapping": preset}
     return retarget_joints(pos, rot, (rest_pts, rest_rot), idx, preset, fps, None, meta,
                            rig.path)
+
+
+# ---- Rigify generated rigs -----------------------------------------------------------------
+# A generated rig's deform (DEF-) bones copy its ORG- bones, which keep the meta-rig's bones
+# and rests; the ORG bones follow the FK (or IK) controls through MCH- helper bones. The motion
+# is solved on the ORG skeleton (the meta-rig's structure), then either every DEF bone is keyed
+# rigid with its ORG bone (its constraints keyed off), or each FK control is given its ORG
+# bone's world turn and converted to its pose rotation through its real parent chain (Link).
+RIGIFY_MODES = ("FK", "DEF")
+
+
+@dataclass
+class Link:
+    """How a pose bone's armature-space transform follows its parent and constraints, as
+    far as the control solve needs: inherit (use_inherit_rotation) and follow, the
+    constraints in order as (kind, target bone index, influence) with kind 'rotation' (copy
+    the target's rotation, no offset), 'transforms' (copy its whole transform), 'local' (copy
+    the target's local transform: nothing while the target stays at rest) or 'child'
+    (Armature constraint: as if parented to the target). kind 'unsupported:<type>' marks a
+    constraint the solve cannot model; it is an error only on a chain the solve walks."""
+    inherit: bool = True
+    follow: tuple = ()
+
+
+def is_rigify_generated(rig):
+    """A generated Rigify rig: ORG- and DEF- bones beside each other (the meta-rig has
+    neither)."""
+    return any(n.startswith("ORG-") for n in rig.names) and \
+        any(n.startswith("DEF-") for n in rig.names)
+
+
+def org_view(rig):
+    """(Rig of the ORG- bones with the meta-rig's parents, their indices in rig): the real
+    parent is the nearest ORG ancestor, else the ORG bone whose tail is at the bone's head
+    (Rigify's spine ORG bones hang from FK and tweak controls)."""
+    org = [b for b, n in enumerate(rig.names) if n.startswith("ORG-")]
+    pos = {b: k for k, b in enumerate(org)}
+    size = float(np.ptp(rig.heads, axis=0).max())
+    parents = []
+    for b in org:
+        p = int(rig.parents[b])
+        while p >= 0 and p not in pos:
+            p = int(rig.parents[p])
+        if p < 0:
+            d = np.linalg.norm(rig.tails[org] - rig.heads[b], axis=-1)
+            d[pos[b]] = np.inf
+            k = int(np.argmin(d))
+            p = org[k] if d[k] < 1e-4 * size and org[k] not in _descendants(rig, b) else -1
+        parents.append(pos.get(p, -1))
+    view = Rig([rig.names[b] for b in org], np.array(parents), rig.heads[org], rig.tails[org],
+               rig.rotations[org], rig.path)
+    # parents before children, as Rig promises
+    order = _parent_order(view.parents)
+    back = {o: k for k, o in enumerate(order)}
+    view = Rig([view.names[o] for o in order],
+               np.array([back[view.parents[o]] if view.parents[o] >= 0 else -1 for o in order]),
+               view.heads[order], view.tails[order], view.rotations[order], rig.path)
+    return view, [org[o] for o in order]
+
+
+def _descendants(rig, b):
+    out, stack = set(), [b]
+    while stack:
+        k = stack.pop()
+        kids = np.nonzero(rig.parents == k)[0].tolist()
+        out.update(kids)
+        stack += kids
+    return out
+
+
+def _parent_order(parents):
+    out, done = [], set()
+    while len(out) < len(parents):
+        for k, p in enumerate(parents):
+            if k not in done and (p < 0 or p in done):
+                out.append(k)
+                done.add(k)
+    return out
+
+
+def _fk_control(rig, links, name):
+    """The FK control of one ORG bone: 'thigh_fk.L' for ORG-thigh.L, 'spine_fk.001' for
+    ORG-spine.001; else the control its first copied target hangs from (shoulder.L, head,
+    neck for ORG-spine.004 that copies a neck tweak); None if there is none."""
+    base = name[len("ORG-"):]
+    stem, dot, rest = base.partition(".")
+    index = {n: k for k, n in enumerate(rig.names)}
+    fk = f"{stem}_fk{dot}{rest}"
+    if fk in index:
+        return index[fk]
+    b = index[name]
+    for kind, t, _ in links[b].follow:
+        if kind == "transforms":
+            while t >= 0 and rig.names[t].startswith(("MCH-", "ORG-", "DEF-", "tweak_")):
+                t = int(rig.parents[t])
+            return t if t >= 0 and "_ik" not in rig.names[t] else None
+    return None
+
+
+class _Poser:
+    """Armature-space rotations W (T, 4) and heads H (T, 3) of a rig's bones: fixed ones as
+    given, the others through their parent and constraints (Link), or at rest."""
+
+    def __init__(self, rig, links, fixed, T, current=None):
+        """current: (rotations (B, 4), heads (B, 3)) of the pose the rig holds now: the
+        bones not fixed keep it (DEF mode); None: they are evaluated from the rest."""
+        self.rig, self.links, self.T, self.current = rig, links, T, current
+        self.done, self.fixed = dict(fixed), set(fixed)
+
+    def rest(self, b):
+        rot, head = self.current or (self.rig.rotations, self.rig.heads)
+        return (np.broadcast_to(rot[b], (self.T, 4)), np.broadcast_to(head[b], (self.T, 3)))
+
+    def rigid(self, b, p):
+        """b's transform rigid with p's pose (b's rest relative to p's rest)."""
+        R, h = self.rig.rotations, self.rig.heads
+        Wp, Hp = self.get(p)
+        turn = Q.mul(Wp, np.broadcast_to(Q.conj(R[p]), (self.T, 4)))
+        return (Q.mul(turn, np.broadcast_to(R[b], (self.T, 4))),
+                Hp + Q.rotate(turn, np.broadcast_to(h[b] - h[p], (self.T, 3))))
+
+    def get(self, b):
+        if b in self.done:
+            return self.done[b]
+        p = int(self.rig.parents[b])
+        if self.current is not None or p < 0:
+            self.done[b] = self.rest(b)
+            return self.done[b]
+        W, H = self.rigid(b, p)
+        link = self.links[b]
+        if not link.inherit:
+            W = np.broadcast_to(self.rig.rotations[b], (self.T, 4))
+        for kind, t, w in link.follow:
+            if kind.startswith("unsupported"):
+                raise MotionError(f"{self.rig.path}: cannot solve the controls through bone "
+                                  f"'{self.rig.names[b]}' ({kind.split(':', 1)[-1]} "
+                                  f"constraint)")
+            if kind == "child":
+                W, H = self.rigid(b, t)
+                continue
+            if kind == "local":
+                if t in self.fixed:
+                    raise MotionError(f"{self.rig.path}: bone '{self.rig.names[b]}' copies the "
+                                      f"local pose of a keyed control '{self.rig.names[t]}'")
+                continue
+            Wt, Ht = self.get(t)
+            W = Q.slerp(W, Wt, w)
+            if kind == "transforms":
+                H = (1.0 - w) * H + w * Ht
+        self.done[b] = (np.asarray(W), np.asarray(H))
+        return self.done[b]
+
+    def basis(self, b):
+        """Pose rotation (matrix_basis) and location of b for its fixed transform."""
+        R, h = self.rig.rotations, self.rig.heads
+        W, H = self.done[b]
+        p = int(self.rig.parents[b])
+        T = self.T
+        if p < 0:
+            Wp, Hp, Rp, hp = (np.broadcast_to(Q.IDENTITY, (T, 4)), np.zeros((T, 3)),
+                              Q.IDENTITY, np.zeros(3))
+        else:
+            (Wp, Hp), Rp, hp = self.get(p), R[p], h[p]
+        turn = Q.mul(Wp, np.broadcast_to(Q.conj(Rp), (T, 4)))      # parent's turn from rest
+        if not self.links[b].inherit:
+            turn = np.broadcast_to(Q.IDENTITY, (T, 4))
+        frame = Q.mul(turn, np.broadcast_to(R[b], (T, 4)))           # b's frame, basis = 1
+        rot = Q.mul(Q.conj(frame), W)
+        rest_head = Hp + Q.rotate(turn, np.broadcast_to(h[b] - hp, (T, 3)))
+        loc = Q.rotate(Q.conj(frame), H - rest_head)
+        return rot, loc
+
+
+@dataclass
+class RigifyPose:
+    rotations: dict             # bone index -> (T, 4) pose rotation (w >= 0 first, no flips)
+    locations: dict             # bone index -> (T, 3) pose location
+    switches: list              # bone indices whose 'IK_FK' property is keyed to 1 (FK)
+    deform: list                # DEF bone indices: their constraints' influence is keyed
+    influence: float            # to this: 0 (DEF mode: they play their keys) or 1 (FK)
+    mapping: dict               # smpl joint -> the DEF bone that follows it, or None
+    org_pose: RigPose           # the solve on the ORG skeleton
+
+
+def _owner(rig, b, org_index):
+    """The ORG bone a DEF bone copies: ORG-<name>, ORG-<name less a .00n segment number>,
+    else its nearest ORG ancestor."""
+    name = rig.names[b][len("DEF-"):]
+    for n in (name, name.rsplit(".", 1)[0] if name.rsplit(".", 1)[-1].isdigit() else None):
+        if n and "ORG-" + n in org_index:
+            return org_index["ORG-" + n]
+    p = int(rig.parents[b])
+    while p >= 0 and p not in org_index.values():
+        p = int(rig.parents[p])
+    return p if p >= 0 else None
+
+
+def _finish(q):
+    q = Q.make_continuous(Q.normalize(q), axis=0)
+    return q * np.where(q[0, 0] < 0, -1.0, 1.0)
+
+
+def apply_rigify(motion, rig, links, mode="FK", mapping="auto", switches=(), pin_feet=False,
+                 current=None):
+    """RigifyPose playing `motion` on a generated Rigify rig (Rig of all its bones, links
+    per bone). mode 'FK': the FK controls and the 'torso' master keyed, the IK/FK switches
+    (bone indices with an 'IK_FK' property) keyed to FK; 'DEF': every DEF bone keyed rigid
+    with its ORG bone and its constraints keyed off, hanging from the bones they hang from
+    as those stand now (current: rotations (B, 4), heads (B, 3), the rest if None). In both
+    modes the DEF bones follow the SMPL bones; each action keys the DEF constraints' influence
+    (FK: 1, DEF: 0), so either action plays right after the other."""
+    if mode not in RIGIFY_MODES:
+        raise MotionError(f"Rigify mode '{mode}': one of {', '.join(RIGIFY_MODES)}")
+    if not is_rigify_generated(rig):
+        raise MotionError(f"{rig.path} is no generated Rigify rig (no ORG- and DEF- bones): "
+                          f"generate it from its meta-rig, or apply to its bones directly")
+    view, org = org_view(rig)
+    pose = apply_motion(motion, view, mapping, pin_feet)
+    T = motion.num_frames
+    org_index = {rig.names[b]: b for b in org}
+    turn = {b: Q.mul(pose.world[:, k], np.broadcast_to(Q.conj(view.rotations[k]), (T, 4)))
+            for k, b in enumerate(org)}
+    head = {b: pose.heads[:, k] for k, b in enumerate(org)}
+
+    def follow(b, o):
+        """b rigid with ORG bone o in the solved pose."""
+        return (Q.mul(turn[o], np.broadcast_to(rig.rotations[b], (T, 4))),
+                head[o] + Q.rotate(turn[o], np.broadcast_to(rig.heads[b] - rig.heads[o],
+                                                            (T, 3))))
+    deform = {}
+    for b, n in enumerate(rig.names):
+        if n.startswith("DEF-"):
+            o = _owner(rig, b, org_index)
+            if o is not None:
+                deform[b] = o
+    names = {j: (None if n is None else "DEF-" + n[len("ORG-"):]) for j, n in
+             pose.mapping.items()}
+    names = {j: (n if n in rig.names else None) for j, n in names.items()}
+    if mode == "DEF":
+        fixed = {b: follow(b, o) for b, o in deform.items()}
+        poser = _Poser(rig, links, fixed, T,
+                       current or (rig.rotations, rig.heads))
+        rots, locs = {}, {}
+        for b in deform:
+            r, loc = poser.basis(b)
+            rots[b] = _finish(r)
+            if int(rig.parents[b]) not in deform:   # hangs from a bone that stays at rest
+                locs[b] = loc
+        return RigifyPose(rots, locs, [], sorted(deform), 0.0, names, pose)
+    keyed_org = [org[k] for k in pose.keyed]
+    controls = {}
+    for o in keyed_org:
+        c = _fk_control(rig, links, rig.names[o])
+        if c is None:
+            raise MotionError(f"{rig.path}: no FK control for '{rig.names[o]}' (expected "
+                              f"'{_fk_name(rig.names[o])}'): regenerate the rig or apply to "
+                              f"its DEF bones")
+        controls.setdefault(c, o)               # the first (upper) ORG bone wins
+    fixed = {c: follow(c, o) for c, o in controls.items()}
+    index = {n: k for k, n in enumerate(rig.names)}
+    master = index.get("torso")
+    if master is None:
+        raise MotionError(f"{rig.path}: no 'torso' control (Rigify's spine master)")
+    Wm, _ = follow(master, org_index[pose.mapping["pelvis"]])
+    anchor = next((c for c in sorted(fixed) if _hangs_from(rig, c, master, fixed)), None)
+    if anchor is None:
+        raise MotionError(f"{rig.path}: no FK spine control under 'torso'")
+    tm = Q.mul(Wm, np.broadcast_to(Q.conj(rig.rotations[master]), (T, 4)))
+    fixed[master] = (Wm, fixed[anchor][1] - Q.rotate(
+        tm, np.broadcast_to(rig.heads[anchor] - rig.heads[master], (T, 3))))
+    poser = _Poser(rig, links, fixed, T)
+    rots, locs = {}, {}
+    for c in sorted(fixed):
+        r, loc = poser.basis(c)
+        rots[c] = _finish(r)
+        if c == master:
+            locs[c] = loc
+    return RigifyPose(rots, locs, list(switches), sorted(deform), 1.0, names, pose)
+
+
+def _fk_name(org_name):
+    stem, dot, rest = org_name[len("ORG-"):].partition(".")
+    return f"{stem}_fk{dot}{rest}"
+
+
+def _hangs_from(rig, c, master, fixed):
+    """c's parent chain reaches `master` without passing another fixed bone."""
+    p = int(rig.parents[c])
+    while p >= 0 and p != master:
+        if p in fixed:
+            return False
+        p = int(rig.parents[p])
+    return p == master

@@ -180,3 +180,72 @@ def test_bad_input_is_one_report_and_changes_nothing(rig_run, case, words):
     assert "\n" not in bad["message"]
     for w in words:
         assert w in bad["message"], bad["message"]
+
+
+# ---- a generated Rigify rig: FK controls or DEF bones, and the foot pin -------------------
+RIGIFY_SCRIPT = ROOT / "tests" / "blender_scripts" / "rigify_check.py"
+
+
+@pytest.fixture(scope="session", params=sorted(PYTHONS))
+def rigify_run(request, rig_zip, clips, tmp_path_factory):
+    python = PYTHONS[request.param]
+    if not python.exists():
+        pytest.skip(f"{python} missing (run `make setup`)")
+    out = tmp_path_factory.mktemp(f"rigify{request.param}")
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
+    r = subprocess.run([str(python), str(RIGIFY_SCRIPT), str(rig_zip), str(clips[0]),
+                        str(clips[1]), str(out)], env=env, capture_output=True, text=True,
+                       timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    result = json.loads((out / "result.json").read_text())
+    assert result["blender"].startswith(request.param)
+    return result, dict(np.load(out / "rigify_arrays.npz"))
+
+
+@pytest.mark.parametrize("mode", ["fk", "def", "auto"])
+def test_generated_rigify_def_bones_follow_the_smpl_bones(rigify_run, mode):
+    """Measured on the evaluated DEF bones whichever bones carry the keys."""
+    result, arrays = rigify_run
+    info = result["apply"][mode]
+    assert info["status"] == ["FINISHED"], info
+    assert info["new_actions"] == 1 and info["flips"] == 0
+    assert info["mode"] == ("DEF" if mode == "def" else "FK")
+    assert all(n.startswith("DEF-") for n in info["mapping"].values() if n)
+    errs = direction_errors(arrays["smpl"], arrays[mode], info["present"])
+    assert len(errs) >= 18
+    worst = max(float(e.max()) for e in errs.values())
+    assert worst < 3.0, {j: round(float(e.max()), 2) for j, e in errs.items()}
+    smpl = arrays["smpl"][:, list(TOES), 2]
+    rig = arrays[mode][:, [info["present"].index(f"{s}_foot") for s in ("left", "right")], 2]
+    contact = smpl < 0.02
+    assert contact.sum() > 10 and np.abs(rig - smpl)[contact].max() < 0.02
+
+
+def test_generated_rigify_fk_mode_keys_the_controls_at_fk(rigify_run):
+    info = rigify_run[0]["apply"]["fk"]
+    assert len(info["switches"]) == 4 and set(info["switches"].values()) == {1.0}
+    assert info["def_constraints_on"] > 0           # the DEF bones follow the rig
+    assert 20 <= info["keyed_bones"] <= 40          # controls, not every bone
+
+
+def test_generated_rigify_def_mode_keys_the_deform_bones(rigify_run):
+    info = rigify_run[0]["apply"]["def"]
+    assert info["def_constraints_on"] == 0 and info["keyed_bones"] >= 100
+
+
+def test_generated_rigify_ten_seconds_apply_within_a_second(rigify_run):
+    for mode, info in rigify_run[0]["long"].items():
+        assert info["status"][0] == ["FINISHED"], info
+        assert info["seconds"] < 1.0, (mode, info["seconds"])
+
+
+@pytest.mark.parametrize("case,words", [
+    ("metarig_fk", ["no generated Rigify rig", "generate it"]),
+    ("metarig_def", ["no generated Rigify rig"]),
+    ("missing_control", ["no FK control for 'ORG-thigh.L'", "thigh_fk.L"])])
+def test_generated_rigify_bad_input_is_one_report_and_changes_nothing(rigify_run, case, words):
+    bad = rigify_run[0]["bad"][case]
+    assert bad["status"] == "RuntimeError" and bad["unchanged"], bad
+    assert "\n" not in bad["message"]
+    for w in words:
+        assert w in bad["message"], bad["message"]

@@ -6,7 +6,7 @@ import json
 import os
 
 import bpy
-from bpy.props import PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, PointerProperty, StringProperty
 
 from ...core.errors import MotionError
 from .. import action_io, rig as rig_io
@@ -20,6 +20,17 @@ def _is_armature(self, obj):
     return obj.type == 'ARMATURE'
 
 
+CONTROL_ITEMS = (
+    ('AUTO', "Auto", "A generated Rigify rig: its FK controls; any other armature: its bones"),
+    ('BONES', "Bones", "The mapped bones themselves, whatever the rig"),
+    ('FK', "Rigify FK Controls", "A generated Rigify rig's FK controls and torso, the IK/FK "
+                                 "switches keyed to FK"),
+    ('DEF', "Rigify Deform Bones", "A generated Rigify rig's DEF bones, their constraints "
+                                   "keyed off (for export of the deform skeleton)"))
+PIN_DESCRIPTION = ("Keep the rig's feet planted where the SMPL feet touch the ground "
+                   "(two-bone IK on the leg)")
+
+
 class MOTION_PG_rig(bpy.types.PropertyGroup):
     """Settings of the Your Rig panel (scene.motion_rig)."""
     target: PointerProperty(name="Target", type=bpy.types.Object, poll=_is_armature,
@@ -27,6 +38,9 @@ class MOTION_PG_rig(bpy.types.PropertyGroup):
     mapping: StringProperty(name="Joint Map", default="auto",
                             description="auto, a preset (mixamo, cmu, bandai, smpl) or a JSON "
                                         "map file {smpl_joint: bone}")
+    controls: EnumProperty(name="Keys", items=CONTROL_ITEMS, default='AUTO',
+                           description="Which bones get the keys")
+    pin_feet: BoolProperty(name="Pin Feet", default=False, description=PIN_DESCRIPTION)
 
     @classmethod
     def register(cls):
@@ -72,6 +86,12 @@ class MOTION_OT_apply_to_rig(bpy.types.Operator):
     target: StringProperty(name="Target", default="", description="your armature; empty: "
                                                                     "the panel's")
     mapping: StringProperty(name="Joint Map", default="auto")
+    controls: EnumProperty(name="Keys", items=CONTROL_ITEMS, default='AUTO')
+    pin_feet: BoolProperty(name="Pin Feet", default=False, description=PIN_DESCRIPTION)
+
+    def _setting(self, s, prop):
+        """The operator's value where the call sets it, else the panel's."""
+        return getattr(self if self.properties.is_property_set(prop) or s is None else s, prop)
 
     def execute(self, context):
         s = _settings(context)
@@ -82,12 +102,12 @@ class MOTION_OT_apply_to_rig(bpy.types.Operator):
                 target = s.target
             else:
                 raise MotionError("no target armature: pick one in the Your Rig panel")
-            mapping = self.mapping if self.properties.is_property_set("mapping") or s is None \
-                else s.mapping
             source = _smpl_source(context, self.source)
             if target == source:
                 raise MotionError("target is the SMPL source armature itself")
-            action, pose = rig_io.apply_to_rig(source, target, mapping)
+            action, pose = rig_io.apply_to_rig(
+                source, target, self._setting(s, "mapping"),
+                controls=self._setting(s, "controls"), pin_feet=self._setting(s, "pin_feet"))
         except MotionError as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}

@@ -18,6 +18,8 @@ class MOTION_PT_rig(MotionSubPanel, bpy.types.Panel):
             return
         layout.prop(s, "target")
         layout.prop(s, "mapping")
+        layout.prop(s, "controls")
+        layout.prop(s, "pin_feet")
         layout.operator("motion.apply_to_rig", icon='ARMATURE_DATA')
         layout.operator("motion.retarget_armature", icon='IMPORT')
         layout.operator("motion.export_motion", icon='EXPORT')

@@ -1,0 +1,151 @@
+"""Run inside bpy (background) by tests/test_blender_rig.py, never by pytest itself.
+
+    BLENDER_USER_RESOURCES=EMPTY_DIR python rigify_check.py ZIP MOTION.npz LONG.npz OUT_DIR
+
+Installs the extension zip, generates the bundled Rigify's human meta-rig, applies the SMPL
+action to the generated rig with bpy.ops.motion.apply_to_rig in each mode (FK controls, DEF
+bones), with and without the foot pin, and feeds bad input (the meta-rig asked for FK, a
+generated rig missing a control). Reads the evaluated DEF bones per frame; writes
+OUT_DIR/result.json and arrays (.npz); pytest judges the numbers.
+"""
+import importlib
+import json
+import os
+import sys
+import time
+
+import bpy
+import numpy as np
+
+ZIP, NPZ, LONG_NPZ, OUT = sys.argv[1:5]
+MODULE = "bl_ext.user_default.text2motion"
+result = {"blender": bpy.app.version_string}
+
+
+def call(op, **kw):
+    try:
+        return sorted(op(**kw)), ""
+    except RuntimeError as e:
+        return "RuntimeError", str(e).strip()
+
+
+def scene_state():
+    return {"objects": sorted(o.name for o in bpy.data.objects),
+            "actions": sorted(a.name for a in bpy.data.actions),
+            "bones": {o.name: len(o.data.bones) for o in bpy.data.objects
+                      if o.type == 'ARMATURE'},
+            "assigned": {o.name: (o.animation_data.action.name if o.animation_data and
+                                  o.animation_data.action else None)
+                         for o in bpy.data.objects}}
+
+
+bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
+result["enabled"] = bpy.context.preferences.addons.get(MODULE) is not None
+skeleton = importlib.import_module(MODULE + ".core.skeleton")
+compat = importlib.import_module(MODULE + ".addon.compat")
+JOINTS = skeleton.JOINTS
+for o in list(bpy.data.objects):
+    bpy.data.objects.remove(o)
+
+call(bpy.ops.motion.create_armature, name="SMPL")
+smpl = bpy.data.objects["SMPL"]
+result["import"] = call(bpy.ops.motion.import_motion, filepath=NPZ, armature="SMPL")
+scene = bpy.context.scene
+frames = list(range(scene.frame_start, scene.frame_end + 1))
+
+bpy.ops.preferences.addon_enable(module="rigify")
+bpy.ops.object.armature_human_metarig_add()
+meta = bpy.context.active_object
+meta.name = "metarig"
+bpy.ops.object.mode_set(mode='OBJECT')
+bpy.ops.pose.rigify_generate()
+rig = meta.data.rigify_target_rig
+rig.name = "rig"
+bpy.ops.object.mode_set(mode='OBJECT')
+rig.location = (1.0, 0.5, 0.0)             # not at the origin: armature vs world space
+bpy.context.view_layer.update()
+
+# ---- bad input first: nothing may change -------------------------------------------------
+broken = rig.copy()
+broken.data = rig.data.copy()
+broken.name = "rig_broken"
+bpy.context.collection.objects.link(broken)
+bpy.context.view_layer.objects.active = broken
+bpy.ops.object.mode_set(mode='EDIT')
+broken.data.edit_bones.remove(broken.data.edit_bones["thigh_fk.L"])
+bpy.ops.object.mode_set(mode='OBJECT')
+before = scene_state()
+result["bad"] = {}
+for label, kw in (("metarig_fk", {"target": "metarig", "controls": 'FK'}),
+                  ("metarig_def", {"target": "metarig", "controls": 'DEF'}),
+                  ("missing_control", {"target": "rig_broken", "controls": 'FK'})):
+    status, msg = call(bpy.ops.motion.apply_to_rig, source="SMPL", **kw)
+    result["bad"][label] = {"status": status, "message": msg,
+                            "unchanged": scene_state() == before}
+bpy.data.objects.remove(broken)
+
+
+def world_points(obj, names, tails=False):
+    """(T, len(names), 3) evaluated world heads (or tails) over the scene frames."""
+    out = []
+    for f in frames:
+        scene.frame_set(f)
+        mw = obj.matrix_world
+        out.append([list(mw @ (obj.pose.bones[n].tail if tails else obj.pose.bones[n].head))
+                    for n in names])
+    return np.array(out)
+
+
+def flips(action, obj):
+    curves = {}
+    for fc in compat.fcurves(action, obj):
+        if fc.data_path.endswith("rotation_quaternion"):
+            vals = np.zeros(len(fc.keyframe_points) * 2)
+            fc.keyframe_points.foreach_get("co", vals)
+            curves.setdefault(fc.data_path, {})[fc.array_index] = vals[1::2]
+    q = np.array([[c[i] for i in range(4)] for c in curves.values()])   # (B, 4, T)
+    return int((np.einsum("bit,bit->bt", q[:, :, 1:], q[:, :, :-1]) < 0).sum()), len(curves)
+
+
+arrays = {"smpl": world_points(smpl, JOINTS)}
+result["apply"] = {}
+for label, kw in (("fk", {"controls": 'FK'}), ("def", {"controls": 'DEF'}),
+                  ("auto", {}), ("fk_pinned", {"controls": 'FK', "pin_feet": True}),
+                  ("def_pinned", {"controls": 'DEF', "pin_feet": True})):
+    n_actions = len(bpy.data.actions)
+    t0 = time.perf_counter()
+    status, msg = call(bpy.ops.motion.apply_to_rig, source="SMPL", target="rig", **kw)
+    info = {"status": status, "message": msg, "seconds": time.perf_counter() - t0,
+            "new_actions": len(bpy.data.actions) - n_actions}
+    if status == ["FINISHED"]:
+        action = rig.animation_data.action
+        mapping = json.loads(action["motion_mapping"])
+        info["mapping"], info["mode"] = mapping, action.get("motion_rigify")
+        present = [j for j in JOINTS if mapping[j]]
+        info["present"] = present
+        arrays[label] = world_points(rig, [mapping[j] for j in present])
+        arrays[label + "_ankle_tails"] = world_points(
+            rig, [mapping[f"{s}_ankle"] for s in ("left", "right")], tails=True)
+        info["flips"], info["keyed_bones"] = flips(action, rig)
+        scene.frame_set(frames[len(frames) // 2])
+        switches = [pb for pb in rig.pose.bones if "IK_FK" in pb.keys()]
+        info["switches"] = {pb.name: float(pb["IK_FK"]) for pb in switches}
+        info["def_constraints_on"] = sum(
+            c.influence > 0 for pb in rig.pose.bones if pb.name.startswith("DEF-")
+            for c in pb.constraints)
+    result["apply"][label] = info
+
+# ---- speed: a 10 s action ------------------------------------------------------------------
+call(bpy.ops.motion.create_armature, name="SMPL_long")
+call(bpy.ops.motion.import_motion, filepath=LONG_NPZ, armature="SMPL_long")
+result["long"] = {}
+for mode in ("FK", "DEF"):
+    t0 = time.perf_counter()
+    status = call(bpy.ops.motion.apply_to_rig, source="SMPL_long", target="rig",
+                  controls=mode)
+    result["long"][mode] = {"status": status, "seconds": time.perf_counter() - t0}
+
+np.savez(os.path.join(OUT, "rigify_arrays.npz"), **arrays)
+json.dump(result, open(os.path.join(OUT, "result.json"), "w"), indent=1)
+bpy.ops.preferences.addon_disable(module="rigify")
+bpy.ops.preferences.addon_disable(module=MODULE)     # a registered class hangs bpy's exit
