@@ -54,6 +54,7 @@ def main(argv=None):
 def generator_rows():
     from core.bench import cli_seconds
     from core.generate import Request, generate
+    from core.generate.request import PRESETS
     from core.generate.sampler import get_model
     get_model()
     generate(Request(text="warm up", seconds=2.0))
@@ -61,8 +62,11 @@ def generator_rows():
 
     def run(**kw):
         return lambda: generate(Request(text=f"a person walks forward {next(count)}", **kw))
-    return [("generate 10 s at 30 fps (quality, 10 steps)", timed(run(seconds=10.0), 5)),
-            ("generate 10 s at 30 fps (draft, 4 steps)", timed(run(seconds=10.0, preset="draft"), 5)),
+    steps = {k: v["steps"] for k, v in PRESETS.items()}
+    return [(f"generate 10 s at 30 fps (quality, {steps['quality']} steps)",
+             timed(run(seconds=10.0), 5)),
+            (f"generate 10 s at 30 fps (draft, {steps['draft']} steps)",
+             timed(run(seconds=10.0, preset="draft"), 5)),
             ("generate 6 s, 4 variations in one call", timed(run(seconds=6.0, variations=4), 5)),
             ("generate 60 s (10 windows)", timed(run(seconds=60.0), 1)),
             ("CLI whole process, 10 s (python -m core generate)", cli_seconds())]
