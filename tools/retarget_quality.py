@@ -5,6 +5,7 @@
     python tools/retarget_quality.py --calibrate [--per-content 5]    print BANDAI_CALIBRATION
     python tools/retarget_quality.py --rigs                           auto mapping per rig kind
     python tools/retarget_quality.py --blender                        apply_to_rig in bpy 4.5/5.0
+    python tools/retarget_quality.py --rigify                         generated Rigify + foot pin
 
 Columns (core.retarget.quality): angle between source limb bones and SMPL bones (mean over
 all; the worst bone's mean; the worst frame), worst toe-height difference on source contact
@@ -161,6 +162,112 @@ def rig_kinds():
     return 0
 
 
+def _direction_errors(smpl, rig, present):
+    """Degrees (bones, T) between each mapped bone (head -> next mapped head) and the SMPL
+    bone; smpl (T, 22, 3), rig (T, len(present), 3) evaluated world heads."""
+    from core.rigapply import _next_mapped
+    from core.skeleton import JOINT_INDEX
+    idx = {j: (present.index(j) if j in present else None) for j in JOINTS}
+    errs = []
+    for j in present:
+        n = _next_mapped(JOINT_INDEX[j], idx)
+        if n is None:
+            continue
+        u = rig[:, idx[JOINTS[n]]] - rig[:, idx[j]]
+        v = smpl[:, n] - smpl[:, JOINT_INDEX[j]]
+        c = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
+        errs.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
+    return np.array(errs)
+
+
+def _slides(points, smpl):
+    """Ankle slide (mean, max mm over both legs) on the SMPL ankle-contact frames; points
+    (T, 2, 3) the rig's left and right ankles."""
+    from core.footpin import ANKLE_COLUMN, foot_slide
+    from core.motion import foot_contacts
+    con = foot_contacts(smpl, 30.0)
+    out = [foot_slide(points[:, k], con[:, ANKLE_COLUMN[s]])
+           for k, s in enumerate(("left_", "right_"))]
+    return 1000 * np.mean([o[0] for o in out]), 1000 * max(o[1] for o in out)
+
+
+def rigify_figures():
+    """The figures of the generated-Rigify tests (tests/blender_scripts/rigify_check.py) in
+    bpy 4.5 and 5.0, and core's foot-pin pass on real walks onto a taller A-pose rig."""
+    import json
+    import os
+    import subprocess
+    import tempfile
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "tests"))
+    sys.path.insert(0, str(root / "tools"))
+    import build_extension
+    from conftest import bandai_files
+    from core.motion import save_npz
+    from core.skeleton import TOES
+    tmp = Path(tempfile.mkdtemp(prefix="rigify_bench_"))
+    zipf = build_extension.build(tmp / "dist")[0]
+    save_npz(R.retarget_bvh(bandai_files(2, "walk")[0]).slice(0, 90), tmp / "walk.npz")
+    save_npz(R.retarget_bvh(bandai_files(1, "dance-short")[0]).slice(0, 300), tmp / "ten.npz")
+    for version, py in (("4.5", root / ".venv/bin/python"), ("5.0", root / ".venv50/bin/python")):
+        out = tmp / version
+        out.mkdir()
+        env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "ur"))
+        r = subprocess.run([str(py), str(root / "tests/blender_scripts/rigify_check.py"),
+                            str(zipf), str(tmp / "walk.npz"), str(tmp / "ten.npz"), str(out)],
+                           env=env, capture_output=True, text=True)
+        if r.returncode:
+            print(r.stderr[-2000:])
+            return 1
+        res = json.loads((out / "result.json").read_text())
+        arr = dict(np.load(out / "rigify_arrays.npz"))
+        print(f"\nBlender {res['blender']}: generated Rigify human rig, 90-frame real walk; "
+              f"measured on the evaluated DEF bones")
+        print(f"{'keys':12s} {'dir max deg':>11s} {'dir mean':>9s} {'toe cm':>7s} {'flips':>5s} "
+              f"{'keyed':>5s} {'apply s':>8s} {'ankle slide mm mean/max':>24s}")
+        for t, info in res["apply"].items():
+            present = info["present"]
+            errs = _direction_errors(arr["smpl"], arr[t], present)
+            smpl = arr["smpl"][:, list(TOES), 2]
+            rig = arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2]
+            contact = smpl < 0.02
+            ankles = arr[t][:, [present.index(f"{s}_ankle") for s in ("left", "right")]]
+            mean, worst = _slides(ankles, arr["smpl"])
+            print(f"{t:12s} {errs.max():11.4f} {errs.mean():9.4f} "
+                  f"{100 * np.abs(rig - smpl)[contact].max():7.3f} {info['flips']:5d} "
+                  f"{info['keyed_bones']:5d} {info['seconds']:8.3f} {mean:15.2f} / {worst:.2f}")
+        print("10 s action (300 frames): " + ", ".join(
+            f"{m} {v['seconds']:.3f} s" for m, v in res["long"].items()))
+    return footpin_figures()
+
+
+def footpin_figures():
+    """core.footpin on every real Bandai walk (dataset 2) onto a rig 1.25x the SMPL height,
+    arms in a 30-degree A-pose: ankle slide on the SMPL ankle-contact frames, free vs pinned."""
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "tests"))
+    from conftest import bandai_files
+    from core import rigapply as RA
+    from test_retarget_auto import UE
+    from test_retarget_rig import blender_fk, make_rig
+    rig = make_rig(UE, apose=30.0, rolls=4, height=1.25)
+    feet = [rig.names.index(n) for n in ("foot_l", "foot_r")]
+    rows = []
+    for f in bandai_files(2, "walk"):
+        m = R.retarget_bvh(f)
+        for pin in (False, True):
+            pose = RA.apply_motion(m, rig, pin_feet=pin)
+            heads, _ = blender_fk(rig, pose)
+            rows.append((pin, *_slides(heads[:, feet] / pose.scale, m.positions())))
+    print(f"\ncore foot pin, {len(rows) // 2} real walks onto a taller A-pose rig "
+          f"(ankle slide on contact frames, mm per frame, SMPL scale)")
+    for pin in (False, True):
+        r = np.array([x[1:] for x in rows if x[0] == pin])
+        print(f"{'pinned' if pin else 'free':7s} mean {r[:, 0].mean():6.2f}  worst clip max "
+              f"{r[:, 1].max():6.2f}")
+    return 0
+
+
 def blender_rigs():
     """The Blender figures of tests/test_blender_rig.py: runs its bpy script in each bpy and
     prints per target rig the mapping, direction error, toe error, flips, time, exports."""
@@ -174,8 +281,7 @@ def blender_rigs():
     import build_extension
     from conftest import bandai_files
     from core.motion import save_npz
-    from core.rigapply import _next_mapped
-    from core.skeleton import JOINT_INDEX, TOES
+    from core.skeleton import TOES
     import lzma
     tmp = Path(tempfile.mkdtemp(prefix="rig_bench_"))
     zipf = build_extension.build(tmp / "dist")[0]
@@ -201,17 +307,7 @@ def blender_rigs():
               f"{'toe cm':>7s} {'flips':>5s} {'apply s':>8s}")
         for t, info in res["apply"].items():
             present = info["present"]
-            idx = {j: (present.index(j) if j in present else None) for j in JOINTS}
-            errs = []
-            for j in present:
-                n = _next_mapped(JOINT_INDEX[j], idx)
-                if n is None:
-                    continue
-                u = arr[t][:, idx[JOINTS[n]]] - arr[t][:, idx[j]]
-                v = arr["smpl"][:, n] - arr["smpl"][:, JOINT_INDEX[j]]
-                c = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
-                errs.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
-            errs = np.array(errs)
+            errs = _direction_errors(arr["smpl"], arr[t], present)
             smpl = arr["smpl"][:, list(TOES), 2]
             rig = arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2] \
                 if "left_foot" in present else arr[t + "_ankle_tails"][:, :, 2]
@@ -241,7 +337,11 @@ def main():
     ap.add_argument("--calibrate", action="store_true")
     ap.add_argument("--rigs", action="store_true", help="auto mapping per rig kind")
     ap.add_argument("--blender", action="store_true", help="apply_to_rig figures in bpy")
+    ap.add_argument("--rigify", action="store_true",
+                    help="generated Rigify rig (FK / DEF keys) and foot-pin figures")
     args = ap.parse_args()
+    if args.rigify:
+        return rigify_figures()
     if args.rigs:
         return rig_kinds()
     if args.blender:

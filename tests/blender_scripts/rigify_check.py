@@ -147,5 +147,11 @@ for mode in ("FK", "DEF"):
 
 np.savez(os.path.join(OUT, "rigify_arrays.npz"), **arrays)
 json.dump(result, open(os.path.join(OUT, "result.json"), "w"), indent=1)
-bpy.ops.preferences.addon_disable(module="rigify")
-bpy.ops.preferences.addon_disable(module=MODULE)     # a registered class hangs bpy's exit
+# A registered class hangs bpy's exit: the extension's, and those of the generated rig's
+# rig_ui script (Rigify runs it as a text, module 'builtins').
+bpy.ops.preferences.addon_disable(module=MODULE)
+for base in (bpy.types.Panel, bpy.types.Operator, bpy.types.PropertyGroup, bpy.types.Menu,
+             bpy.types.UIList):
+    for cls in list(base.__subclasses__()):
+        if cls.__module__ == "builtins" and getattr(cls, "is_registered", False):
+            bpy.utils.unregister_class(cls)
