@@ -212,7 +212,7 @@ def test_generated_rigify_def_bones_follow_the_smpl_bones(rigify_run, mode):
     assert info["mode"] == ("DEF" if mode == "def" else "FK")
     assert all(n.startswith("DEF-") for n in info["mapping"].values() if n)
     errs = direction_errors(arrays["smpl"], arrays[mode], info["present"])
-    assert len(errs) >= 18
+    assert len(errs) == 17                   # every SMPL bone but the leaves
     worst = max(float(e.max()) for e in errs.values())
     assert worst < 3.0, {j: round(float(e.max()), 2) for j, e in errs.items()}
     smpl = arrays["smpl"][:, list(TOES), 2]
@@ -249,3 +249,21 @@ def test_generated_rigify_bad_input_is_one_report_and_changes_nothing(rigify_run
     assert "\n" not in bad["message"]
     for w in words:
         assert w in bad["message"], bad["message"]
+
+
+def test_generated_rigify_pin_feet_holds_the_ankles(rigify_run):
+    """Pin Feet on the real walk: the evaluated DEF ankles stay put on the SMPL ankle-contact
+    frames (they slide without it), and the frames off contact are the unpinned motion."""
+    from core.footpin import ANKLE_COLUMN, foot_slide
+    from core.motion import foot_contacts
+    result, arrays = rigify_run
+    con = foot_contacts(arrays["smpl"], 30.0)
+    for mode in ("fk", "def"):
+        free, pinned = arrays[mode], arrays[mode + "_pinned"]
+        present = result["apply"][mode + "_pinned"]["present"]
+        for s in ("left_", "right_"):
+            k, c = present.index(s + "ankle"), con[:, ANKLE_COLUMN[s]]
+            assert foot_slide(free[:, k], c)[0] > 0.003
+            assert foot_slide(pinned[:, k], c)[1] < 0.001
+        off = ~(con[:, 0] | con[:, 2])
+        assert np.abs(pinned[off] - free[off]).max() < 1e-4
