@@ -204,3 +204,28 @@ def test_cli_export_bad_input_is_one_line(tmp_path, args, word):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and word in lines[0], lines
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_rigify_org_view_relinks_org_bones_through_controls():
+    """ORG bones that hang from controls get the meta-rig's parent back: the ORG bone whose
+    tail is at their head."""
+    names = ["root", "torso", "ORG-spine", "spine_fk.001", "ORG-spine.001", "ORG-thigh.L"]
+    parents = np.array([-1, 0, 1, 1, 3, 2])
+    heads = np.array([[0, 0, 0], [0, 0, 1], [0, 0, 1], [0, 0, 1.2], [0, 0, 1.2],
+                      [0.1, 0, 1]], float)
+    tails = np.array([[0, 0.2, 0], [0, 0.3, 1], [0, 0, 1.2], [0, 0, 1.4], [0, 0, 1.4],
+                      [0.1, 0, 0.5]], float)
+    rig = RA.Rig(names, parents, heads, tails, np.tile(Q.IDENTITY, (6, 1)), "rig")
+    view, org = RA.org_view(rig)
+    assert view.names == ["ORG-spine", "ORG-spine.001", "ORG-thigh.L"]
+    assert view.parents.tolist() == [-1, 0, 0] and org == [2, 4, 5]
+    links = [RA.Link() for _ in names]
+    assert RA._fk_control(rig, links, "ORG-spine.001") == 3          # spine_fk.001
+
+
+def test_rigify_modes_refuse_a_rig_that_is_not_generated():
+    rig = make_rig(UE, rolls=1)
+    with pytest.raises(MotionError, match="no generated Rigify rig"):
+        RA.apply_rigify(_motion(), rig, [RA.Link()] * len(rig.names), "FK")
+    with pytest.raises(MotionError, match="Rigify mode 'IK'"):
+        RA.apply_rigify(_motion(), rig, [RA.Link()] * len(rig.names), "IK")
