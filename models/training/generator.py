@@ -340,7 +340,7 @@ class Data:
         valid = np.zeros(W, dtype=np.float32)
         valid[:n] = 1.0
         period[n:] = period[n - 1]
-        if pasted and rng.random() < arm_edits:
+        if arm_edits and pasted and rng.random() < arm_edits:    # stage 1 draws as before
             mask = arm_edit_mask(rng, n, W, pasted)
         else:
             mask = sample_mask(rng, n, W)
