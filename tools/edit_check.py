@@ -1,12 +1,12 @@
 """Regional arm edits of held-out real clips, scored on the edited frames by the evaluators.
 
-    .venv/bin/python tools/edit_check.py [--model DIR] [--cache DIR]
+    .venv/bin/python tools/edit_check.py [--model DIR] [--cache DIR] [--guidance G ...]
 
 The bench has two edit tasks on one walk, classified over the whole clip; this is a wider
 held-out set for the question "is the edited arm doing what the text says?": 5 arm edits
 (wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
 another walk) made 6 s long at 30 fps, one seed per clip. Prints the part accuracy of the
-edited range alone and of the whole clip.
+edited range alone and of the whole clip, per guidance scale (default: the Request's).
 """
 import argparse
 import sys
@@ -40,13 +40,13 @@ def bases(clips):
     return out
 
 
-def score(ev, model, clips):
+def score(ev, model, clips, guidance=None):
     inside, whole, tasks = [], [], []
     a, b = FRAMES
     for seed, base in enumerate(bases(clips)):
         for text, parts, expect in EDITS:
             req = Request(text=text, edit={"base": base, "parts": parts, "frames": [a, b]},
-                          seed=seed)
+                          seed=seed, guidance=guidance)
             m = generate(req, model=model)[0]
             inside.append(m.slice(a, b))
             whole.append(m)
@@ -59,10 +59,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    ap.add_argument("--guidance", type=float, nargs="+", default=[None])
     args = ap.parse_args(argv)
-    inside, whole = score(get_evaluator(), get_model(args.model), load(args.cache, "test"))
-    print(f"{len(BASES) * len(EDITS)} edits: part accuracy on the edited frames {inside:.3f}, "
-          f"over the whole clip {whole:.3f}")
+    ev, model, clips = get_evaluator(), get_model(args.model), load(args.cache, "test")
+    for g in args.guidance:
+        inside, whole = score(ev, model, clips, g)
+        print(f"{len(BASES) * len(EDITS)} edits, guidance {g or 'default'}: part accuracy on "
+              f"the edited frames {inside:.3f}, over the whole clip {whole:.3f}")
 
 
 if __name__ == "__main__":
