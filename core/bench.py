@@ -111,6 +111,17 @@ def suite():
          {"right_arm": "wave", "locomotion": "walk"}),
         ({"left_arm": "raises the left hand", "right_arm": "hangs relaxed at the side"},
          {"left_arm": "raise", "right_arm": "idle"}),
+        # two tasks moved the row by 0.25 at a time: four more (tools/part_only_check.py's
+        # held-out set stays apart from these)
+        ({"left_leg": "runs", "right_leg": "runs", "trajectory": "moves forward quickly",
+          "right_arm": "waves the right hand"}, {"locomotion": "run", "right_arm": "wave"}),
+        ({"right_arm": "raises the right hand", "left_arm": "hangs relaxed at the side",
+          "left_leg": "walks forward", "right_leg": "walks forward", "trajectory": "moves forward"},
+         {"right_arm": "raise", "left_arm": "idle", "locomotion": "walk"}),
+        ({"torso": "bows forward", "left_leg": "stands still", "right_leg": "stands still"},
+         {"torso": "bow", "locomotion": "stand"}),
+        ({"left_arm": "waves the left hand", "right_arm": "raises the right hand"},
+         {"left_arm": "wave", "right_arm": "raise"}),
     ]
     for i, (parts, expect) in enumerate(per_part):
         tasks.append(_t(f"per-part/{i}", "per-part", "", expect, parts=parts))
