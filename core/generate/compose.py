@@ -17,8 +17,8 @@ def plan(request):
     """[{"text": global or None, "parts": {part: text or None}, "weight"}] for a validated
     request. In a regional edit the parts outside it carry no text (None: the dropped token):
     their motion is known, and a decomposition's "stands still" for the legs of a walking base
-    contradicts it (held-out edits: 0.04 of the edited arms recognised with those texts, 0.25
-    without, `tools/edit_check.py`)."""
+    contradicts it (held-out edits, `tools/edit_check.py`, stage-1 model: 0.125 of the edited
+    arms recognised with the previous code, 0.25 with text for the edited parts only)."""
     periods = _plan(request)
     if request.edit is not None:
         for p in periods:
