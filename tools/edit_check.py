@@ -6,13 +6,15 @@ The bench has two edit tasks on one walk, classified over the whole clip; this i
 held-out set for the question "is the edited arm doing what the text says?": 5 arm edits
 (wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
 another walk) made 6 s long at 30 fps, one seed per clip. Prints the part accuracy of the
-edited range alone and of the whole clip, per guidance scale (default: the Request's).
+edited range alone and of the whole clip, and the seam acceleration against the base's (as
+the bench's edit columns), per guidance scale (default: the Request's).
 """
 import argparse
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core import metrics as M  # noqa: E402
 from core.bench import score_recognition  # noqa: E402
 from core.dataset import load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
@@ -41,7 +43,7 @@ def bases(clips):
 
 
 def score(ev, model, clips, guidance=None):
-    inside, whole, tasks = [], [], []
+    inside, whole, tasks, seams = [], [], [], []
     a, b = FRAMES
     for seed, base in enumerate(bases(clips)):
         for text, parts, expect in EDITS:
@@ -49,10 +51,11 @@ def score(ev, model, clips, guidance=None):
                           seed=seed, guidance=guidance)
             m = generate(req, model=model)[0]
             inside.append(m.slice(a, b))
+            seams.append(M.edit_metrics(base, m, parts, [a, b])["seam_ratio"])
             whole.append(m)
             tasks.append({"kind": "edit", "expect": expect})
     return (score_recognition(ev, inside, tasks)["part_acc"],
-            score_recognition(ev, whole, tasks)["part_acc"])
+            score_recognition(ev, whole, tasks)["part_acc"], sum(seams) / len(seams))
 
 
 def main(argv=None):
@@ -63,9 +66,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     ev, model, clips = get_evaluator(), get_model(args.model), load(args.cache, "test")
     for g in args.guidance:
-        inside, whole = score(ev, model, clips, g)
+        inside, whole, seam = score(ev, model, clips, g)
         print(f"{len(BASES) * len(EDITS)} edits, guidance {g or 'default'}: part accuracy on "
-              f"the edited frames {inside:.3f}, over the whole clip {whole:.3f}")
+              f"the edited frames {inside:.3f}, over the whole clip {whole:.3f}; seam "
+              f"acceleration {seam:.2f}x the base's")
 
 
 if __name__ == "__main__":

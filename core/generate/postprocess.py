@@ -13,7 +13,7 @@ from ..skeleton import JOINT_INDEX, PART_INDICES
 from .representation import CONTACTS, split_pelvis
 
 # seam blend inside an edited range: 0.25 s left the bench's edits at 2.25x the base's
-# acceleration at the seam, 0.4 s at 1.75x (held-out edits 1.59x -> 1.42x; tools/edit_check.py)
+# acceleration at the seam, 0.4 s at 1.75x (make bench; held-out edits 1.42x, tools/edit_check.py)
 BLEND_SECONDS = 0.4
 # Temporal Gaussian on the sampled features, sigma in model frames per channel group. The
 # network's ground position jitters most (forward speed 2x the data's spread, mostly above
