@@ -191,9 +191,11 @@ def _slides(points, smpl):
     return 1000 * np.mean([o[0] for o in out]), 1000 * max(o[1] for o in out)
 
 
-def rigify_figures():
-    """The figures of the generated-Rigify tests (tests/blender_scripts/rigify_check.py) in
-    bpy 4.5 and 5.0, and core's foot-pin pass on real walks onto a taller A-pose rig."""
+def _blender_results(prefix, script, arrays, extra=()):
+    """Builds the extension zip, writes the inputs (a 90-frame real walk, a 10 s dance) and
+    runs tests/blender_scripts/SCRIPT on them (then the `extra` arguments) in bpy 4.5 and
+    5.0: [(result.json, its ARRAYS .npz)] per version, or None (the failing run's stderr
+    printed)."""
     import json
     import os
     import subprocess
@@ -204,23 +206,34 @@ def rigify_figures():
     import build_extension
     from conftest import bandai_files
     from core.motion import save_npz
-    from core.skeleton import TOES
-    tmp = Path(tempfile.mkdtemp(prefix="rigify_bench_"))
+    tmp = Path(tempfile.mkdtemp(prefix=prefix))
     zipf = build_extension.build(tmp / "dist")[0]
     save_npz(R.retarget_bvh(bandai_files(2, "walk")[0]).slice(0, 90), tmp / "walk.npz")
     save_npz(R.retarget_bvh(bandai_files(1, "dance-short")[0]).slice(0, 300), tmp / "ten.npz")
+    runs = []
     for version, py in (("4.5", root / ".venv/bin/python"), ("5.0", root / ".venv50/bin/python")):
         out = tmp / version
         out.mkdir()
         env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "ur"))
-        r = subprocess.run([str(py), str(root / "tests/blender_scripts/rigify_check.py"),
-                            str(zipf), str(tmp / "walk.npz"), str(tmp / "ten.npz"), str(out)],
+        r = subprocess.run([str(py), str(root / "tests/blender_scripts" / script), str(zipf),
+                            str(tmp / "walk.npz"), str(tmp / "ten.npz"), str(out), *extra],
                            env=env, capture_output=True, text=True)
         if r.returncode:
             print(r.stderr[-2000:])
-            return 1
-        res = json.loads((out / "result.json").read_text())
-        arr = dict(np.load(out / "rigify_arrays.npz"))
+            return None
+        runs.append((json.loads((out / "result.json").read_text()),
+                     dict(np.load(out / arrays))))
+    return runs
+
+
+def rigify_figures():
+    """The figures of the generated-Rigify tests (tests/blender_scripts/rigify_check.py) in
+    bpy 4.5 and 5.0, and core's foot-pin pass on real walks onto a taller A-pose rig."""
+    from core.skeleton import TOES
+    runs = _blender_results("rigify_bench_", "rigify_check.py", "rigify_arrays.npz")
+    if runs is None:
+        return 1
+    for res, arr in runs:
         print(f"\nBlender {res['blender']}: generated Rigify human rig, 90-frame real walk; "
               f"measured on the evaluated DEF bones")
         print(f"{'keys':12s} {'dir max deg':>11s} {'dir mean':>9s} {'toe cm':>7s} {'flips':>5s} "
@@ -271,37 +284,18 @@ def footpin_figures():
 def blender_rigs():
     """The Blender figures of tests/test_blender_rig.py: runs its bpy script in each bpy and
     prints per target rig the mapping, direction error, toe error, flips, time, exports."""
-    import json
-    import os
-    import subprocess
-    import tempfile
-    root = Path(__file__).resolve().parents[1]
-    sys.path.insert(0, str(root / "tests"))
-    sys.path.insert(0, str(root / "tools"))
-    import build_extension
-    from conftest import bandai_files
-    from core.motion import save_npz
-    from core.skeleton import TOES
     import lzma
-    tmp = Path(tempfile.mkdtemp(prefix="rig_bench_"))
-    zipf = build_extension.build(tmp / "dist")[0]
-    save_npz(R.retarget_bvh(bandai_files(2, "walk")[0]).slice(0, 90), tmp / "walk.npz")
-    save_npz(R.retarget_bvh(bandai_files(1, "dance-short")[0]).slice(0, 300), tmp / "ten.npz")
-    real = tmp / "real_walk.bvh"
+    import tempfile
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from conftest import bandai_files
+    from core.skeleton import TOES
+    real = Path(tempfile.mkdtemp(prefix="rig_bench_bvh_")) / "real_walk.bvh"
     real.write_text(lzma.open(bandai_files(2, "walk")[1], "rt").read())
     ref = R.retarget_bvh(real).positions()
-    for version, py in (("4.5", root / ".venv/bin/python"), ("5.0", root / ".venv50/bin/python")):
-        out = tmp / version
-        out.mkdir()
-        env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "ur"))
-        r = subprocess.run([str(py), str(root / "tests/blender_scripts/rig_check.py"), str(zipf),
-                            str(tmp / "walk.npz"), str(tmp / "ten.npz"), str(out), str(real)],
-                           env=env, capture_output=True, text=True)
-        if r.returncode:
-            print(r.stderr[-2000:])
-            return 1
-        res = json.loads((out / "result.json").read_text())
-        arr = dict(np.load(out / "rig_arrays.npz"))
+    runs = _blender_results("rig_bench_", "rig_check.py", "rig_arrays.npz", [str(real)])
+    if runs is None:
+        return 1
+    for res, arr in runs:
         print(f"\nBlender {res['blender']}: 90-frame real walk (Bandai, retargeted) applied")
         print(f"{'target':16s} {'mapped':>6s} {'dir max deg':>11s} {'dir mean':>9s} "
               f"{'toe cm':>7s} {'flips':>5s} {'apply s':>8s}")

@@ -32,9 +32,10 @@ LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", (0, 1)),
 def smooth_features(x, sigmas=None):
     """Features (T, F) low-passed along time per channel group (edges held; contacts left
     as they are); sigmas: {group: frames}, SMOOTH where a group is not given."""
+    sigmas = dict(SMOOTH, **(sigmas or {}))
     out = x.copy()
     for group, ch in SMOOTH_CHANNELS.items():
-        out[:, ch] = gaussian(x[:, ch], dict(SMOOTH, **(sigmas or {}))[group])
+        out[:, ch] = gaussian(x[:, ch], sigmas[group])
     return out
 
 
