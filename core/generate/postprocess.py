@@ -9,6 +9,7 @@ IK; it changes only leg rotations, and only of legs that are free.
 import numpy as np
 
 from .. import quat as Q
+from ..footpin import contact_runs
 from ..skeleton import JOINT_INDEX, PART_INDICES
 from .representation import CONTACTS, split_pelvis
 
@@ -163,11 +164,6 @@ def loop_error(motion):
 
 
 # ---- feet ---------------------------------------------------------------------------------
-def _runs(mask):
-    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]))
-
-
 def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
     """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
     toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
@@ -181,7 +177,7 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
         c = contacts[:, cols[0]] | contacts[:, cols[1]]
         target = pos[:, JOINT_INDEX[ankle]].copy()
         weight = np.zeros(T)
-        for s, e in _runs(c):
+        for s, e in contact_runs(c, shortest=1):
             if e - s < 2:
                 continue
             lock = pos[s:e, JOINT_INDEX[ankle]].mean(0)
