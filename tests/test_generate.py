@@ -243,6 +243,25 @@ def test_planting_feet_locks_contacts_and_touches_only_legs(walk):
     assert np.array_equal(fixed.rotations[:, others], noisy.rotations[:, others])
 
 
+def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):
+    m = walk.slice(0, 60)
+    contacts = m.foot_contacts()
+    drifted = m.copy()                      # the network's fault: the pelvis slides sideways
+    drifted.root_translation[:, 0] += 0.5 * np.arange(60) / m.fps
+    contacts[20:26] = False                 # a flight phase: the motion's own steps
+    out = P.root_from_feet(drifted, contacts, sigma=0)
+    feet = out.positions()[:, P.CONTACT_JOINTS, :2]
+    on = contacts[1:] & contacts[:-1]
+    for f in np.flatnonzero(on.any(1)):     # the contact joints' mean keeps still
+        assert np.allclose(feet[f + 1, on[f]].mean(0), feet[f, on[f]].mean(0), atol=1e-9)
+    assert np.allclose(np.diff(out.root_translation[20:26, :2], axis=0),
+                       np.diff(drifted.root_translation[20:26, :2], axis=0), atol=1e-12)
+    # the real walk's path comes back: 1 m of drift over 2 s, a few cm left
+    assert np.abs(out.root_translation[:, 0] - m.root_translation[:, 0]).max() < 0.15
+    assert np.array_equal(out.rotations, drifted.rotations)
+    assert np.array_equal(out.root_translation[:, 2], drifted.root_translation[:, 2])
+
+
 # ---- what the model knows -----------------------------------------------------------------------
 def test_left_means_the_characters_left():
     m = gen(text="a person raises the left hand", seconds=4.0)[0]
@@ -258,6 +277,16 @@ def test_walk_moves_forward_and_standing_does_not():
     assert d(walk) > 2.0 and d(stand) < 1.0
     # forward = the way the character faces (-Y at the start)
     assert walk.root_translation[-1, 1] < walk.root_translation[0, 1] - 2.0
+
+
+def test_a_turn_walks_where_the_body_faces():
+    from core.analysis import heading
+    m = gen(text="a person walks forward turning left", seconds=5.0)[0]
+    h = np.unwrap(heading(m.positions()))
+    v = np.diff(m.root_translation[:, :2], axis=0) * m.fps
+    side = np.cos(h[1:]) * v[:, 0] + np.sin(h[1:]) * v[:, 1]    # toward the character's left
+    assert h[-1] - h[0] > np.radians(45)                          # it turns left
+    assert abs(side.mean()) < 0.25          # before root_from_feet: 0.46 m/s to its right
 
 
 # ---- command line -------------------------------------------------------------------------------

@@ -204,6 +204,8 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
     kw = {} if offsets is None else {"offsets": offsets}
     x = P.smooth_features(x, model_smooth)
     m, contacts = R.features_to_motion(x, fps_m, (*origin, 0.0), yaw, **kw)
+    if base is None and path is None and req.keyframes is None:   # the ground path is free
+        m = P.root_from_feet(m, contacts)
     out = resample(m, req.fps)
     idx = np.minimum(np.round(np.arange(out.num_frames) * fps_m / req.fps).astype(int),
                      len(contacts) - 1)

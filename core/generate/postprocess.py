@@ -4,7 +4,8 @@ Known values are never left to the network: `paste_edit`, `follow_path` and `hit
 write them exactly (the base bit for bit outside an edit, the path's positions and headings,
 the keyed poses) and spread the difference over the frames next to them, so the seam into
 known frames stays smooth. `plant_feet` locks feet during predicted contacts with two-bone leg
-IK; it changes only leg rotations, and only of legs that are free.
+IK; it changes only leg rotations, and only of legs that are free. `root_from_feet` re-walks a
+free motion's ground path along its planted feet (only where no path, base or key holds it).
 """
 import numpy as np
 
@@ -164,6 +165,29 @@ def loop_error(motion):
 
 
 # ---- feet ---------------------------------------------------------------------------------
+CONTACT_JOINTS = [JOINT_INDEX[j] for j in ("left_ankle", "left_foot", "right_ankle",
+                                           "right_foot")]     # the contacts' column order
+
+
+def root_from_feet(motion, contacts, sigma=1.0):
+    """The ground path re-walked by the feet: on each frame step with a foot in contact on
+    both ends, the pelvis moves so that the contact joints keep still on the ground (their
+    mean); in flight, the motion's own step. The network predicts the ground position as
+    absolute coordinates and under-curves it (a turn's path lags the body by ~40 deg, so the
+    body slides sideways), while the legs' strides follow the body."""
+    out = motion.copy()
+    root = motion.root_translation
+    rel = motion.positions()[:, CONTACT_JOINTS, :2] - root[:, None, :2]     # (T, 4, 2)
+    on = (contacts[1:] & contacts[:-1]).astype(np.float64)                # (T-1, 4)
+    n = on.sum(1)
+    feet = -(on[..., None] * np.diff(rel, axis=0)).sum(1) / np.maximum(n, 1)[:, None]
+    step = np.where(n[:, None] > 0, feet, np.diff(root[:, :2], axis=0))
+    step = gaussian(step, sigma)
+    out.root_translation[:, :2] = root[:1, :2] + np.concatenate(
+        [np.zeros((1, 2)), np.cumsum(step, axis=0)])
+    return out
+
+
 def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
     """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
     toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
