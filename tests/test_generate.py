@@ -243,6 +243,20 @@ def test_planting_feet_locks_contacts_and_touches_only_legs(walk):
     assert np.array_equal(fixed.rotations[:, others], noisy.rotations[:, others])
 
 
+def test_guidance_starts_after_the_pure_noise_step_except_on_paths(monkeypatch):
+    model = get_model()
+    rows = []
+    real_run = Model.run
+    monkeypatch.setattr(Model, "run", lambda self, feeds: (rows.append(len(feeds["x_t"])),
+                                                           real_run(self, feeds))[1])
+    generate(Request(text="a person walks forward", seconds=2.0, variations=2), model=model)
+    assert rows == [2] + [4] * 9              # step 1 of 10 at t = 999: conditional rows only
+    rows.clear()
+    path = {"points": [[0, 0], [0, -3]], "facing": None}
+    generate(Request(text="a person walks", seconds=2.0, trajectory=path), model=model)
+    assert rows == [2] * 10                   # a path: guided from the first step
+
+
 def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):
     m = walk.slice(0, 60)
     contacts = m.foot_contacts()

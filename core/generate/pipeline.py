@@ -23,6 +23,11 @@ from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
 TRAJECTORY_GUIDANCE = 1.0
+# Guidance starts below this noise level (t / T): the first, pure-noise step runs unguided
+# (guidance there extrapolates toward the text's average motion: make bench, same weights,
+# FID 450 -> 356, content 0.55 -> 0.62), except on a path, whose legs then read as walking
+# less often (bench path tasks, 3 seeds: 0.92 -> 0.67), so paths are guided from the start.
+GUIDANCE_START = 0.9
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
@@ -182,7 +187,8 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
-                          progress=progress, progress_span=span)
+                          progress=progress, progress_span=span,
+                          guide_below=1.0 if req.trajectory is not None else GUIDANCE_START)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x

@@ -74,14 +74,17 @@ class Model:
         return self.session.run(None, feeds)[0]
 
     def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
-               strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None):
+               strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None,
+               guide_below=1.0):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
         guidance: one scale, or one per channel (F,). known (K, L, F) or (L, F) raw values
         where mask (same shape) is True. init (L, F) or
         (K, L, F): a motion to start from (SDEdit) at noise level `strength` (1 = pure noise).
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
-        whatever src becomes (a loop: the last pose is the first), updated every step."""
+        whatever src becomes (a loop: the last pose is the first), updated every step.
+        guide_below: guidance only on steps at noise t / T <= this; the others run the
+        conditional rows alone."""
         K = len(seeds)
         known = np.broadcast_to(known, (K,) + known.shape[-2:])
         mask = np.broadcast_to(mask, (K,) + mask.shape[-2:])
@@ -123,9 +126,13 @@ class Model:
         x = x.astype(np.float32)
         lo, hi = progress_span
         for i, t in enumerate(times):
-            xin = np.concatenate([x, x]) if guided else x
-            out = self.run({"x_t": xin, "t": np.full(rows, t / T, np.float32), **feeds})
-            x0 = out[K:] + guidance * (out[:K] - out[K:]) if guided else out
+            if guided and t / T <= guide_below:
+                out = self.run({"x_t": np.concatenate([x, x]),
+                                "t": np.full(rows, t / T, np.float32), **feeds})
+                x0 = out[K:] + guidance * (out[:K] - out[K:])
+            else:
+                x0 = self.run({"x_t": x, "t": np.full(K, t / T, np.float32),
+                               **{k: v[:K] for k, v in feeds.items()}})
             if tie is not None:
                 src, dst, ch = tie
                 kn[:, dst, ch] = x0[:, src, ch]
