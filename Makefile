@@ -56,8 +56,11 @@ train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
-# its draft preset, the retrieval-initialised variant, 4 and 20 steps); writes BENCHMARKS.md + JSON.
-GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps4 diffusion_steps20
+# its draft preset, the retrieval-initialised variant, 4 and 20 steps, and two ablations of the
+# sampling: guidance on the pure-noise step, the network's own ground path); writes
+# BENCHMARKS.md + JSON.
+GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps4 diffusion_steps20 \
+	diffusion_guided_from_start diffusion_network_path
 bench: dataset
 	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))
 

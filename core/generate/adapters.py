@@ -4,12 +4,17 @@
     diffusion_draft      the draft preset (fewer steps, for speed)
     diffusion_steps4/20  the same network with 4 or 20 sampler steps (ablation)
     retrieval_init       SDEdit: start from the retrieval baseline's clip, noise level 0.6
+    diffusion_guided_from_start, diffusion_network_path
+                         ablations of this session's sampling: guidance on the pure-noise step
+                         too; the network's own ground path (no postprocess.root_from_feet)
     GENERATOR_DIR=...    environment variable: score another trained model folder (ablations)
 
 A bench task (core.bench) maps onto a Request field by field.
 """
 import os
+from contextlib import contextmanager
 
+from . import pipeline, postprocess
 from .pipeline import generate
 from .request import PRESETS, Request
 from .sampler import MODEL_DIR, get_model
@@ -57,6 +62,31 @@ def diffusion_draft(task, seed=0):
 diffusion_steps4.name = "generator, 4 steps"
 diffusion_steps20.name = "generator, 20 steps"
 diffusion_draft.name = f"generator, draft preset ({PRESETS['draft']['steps']} steps)"
+
+
+@contextmanager
+def _setting(module, name, value):
+    """One module setting changed for the length of a call (the bench runs rows one by one)."""
+    old = getattr(module, name)
+    setattr(module, name, value)
+    try:
+        yield
+    finally:
+        setattr(module, name, old)
+
+
+def diffusion_guided_from_start(task, seed=0):
+    with _setting(pipeline, "GUIDANCE_START", 1.0):
+        return _run(task, seed)
+
+
+def diffusion_network_path(task, seed=0):
+    with _setting(postprocess, "root_from_feet", lambda motion, contacts: motion):
+        return _run(task, seed)
+
+
+diffusion_guided_from_start.name = "generator, guided from the first step (ablation)"
+diffusion_network_path.name = "generator, network's own ground path (ablation)"
 
 
 _bank = {}
