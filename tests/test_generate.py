@@ -243,7 +243,7 @@ def test_planting_feet_locks_contacts_and_touches_only_legs(walk):
     assert np.array_equal(fixed.rotations[:, others], noisy.rotations[:, others])
 
 
-def test_guidance_starts_after_the_pure_noise_step_except_on_paths(monkeypatch):
+def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monkeypatch, walk):
     model = get_model()
     rows = []
     real_run = Model.run
@@ -255,6 +255,10 @@ def test_guidance_starts_after_the_pure_noise_step_except_on_paths(monkeypatch):
     path = {"points": [[0, 0], [0, -3]], "facing": None}
     generate(Request(text="a person walks", seconds=2.0, trajectory=path), model=model)
     assert rows == [2] * 10                   # a path: guided from the first step
+    rows.clear()
+    generate(Request(text="waves the left hand", edit={"base": walk.slice(0, 60),
+             "parts": ["left_arm"], "frames": (10, 50)}), model=model)
+    assert rows == [2] * 10                   # an edit too
 
 
 def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):

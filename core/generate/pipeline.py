@@ -23,10 +23,12 @@ from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
 TRAJECTORY_GUIDANCE = 1.0
-# Guidance starts below this noise level (t / T): the first, pure-noise step runs unguided
-# (guidance there extrapolates toward the text's average motion: make bench, same weights,
-# FID 450 -> 356, content 0.55 -> 0.62), except on a path, whose legs then read as walking
-# less often (bench path tasks, 3 seeds: 0.92 -> 0.67), so paths are guided from the start.
+# Free generation is guided below this noise level (t / T) only: the first, pure-noise step
+# runs unguided (guidance there extrapolates toward the text's average motion: make bench,
+# same weights, FID 450 -> 356, content 0.55 -> 0.62). Requests with known values (a path,
+# an edit, keyframes) are guided from the start: without it a path's legs read as walking
+# less often (bench path tasks, 3 seeds: 0.92 -> 0.67) and held-out edits are heard less
+# (tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
 GUIDANCE_START = 0.9
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
@@ -188,10 +190,15 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
                           progress=progress, progress_span=span,
-                          guide_below=1.0 if req.trajectory is not None else GUIDANCE_START)
+                          guide_below=GUIDANCE_START if _free(req) else 1.0)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
+
+
+def _free(req):
+    """Nothing known: no path, no edit base, no keyframes."""
+    return req.trajectory is None and req.edit is None and req.keyframes is None
 
 
 def guidance_per_channel(g):
@@ -210,7 +217,7 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
     kw = {} if offsets is None else {"offsets": offsets}
     x = P.smooth_features(x, model_smooth)
     m, contacts = R.features_to_motion(x, fps_m, (*origin, 0.0), yaw, **kw)
-    if base is None and path is None and req.keyframes is None:   # the ground path is free
+    if _free(req):                          # nothing holds the ground path
         m = P.root_from_feet(m, contacts)
     out = resample(m, req.fps)
     idx = np.minimum(np.round(np.arange(out.num_frames) * fps_m / req.fps).astype(int),
