@@ -137,6 +137,22 @@ def test_given_part_text_overrides_the_decomposition():
     assert m.meta["parts"]["left_leg"] == "walks forward"
 
 
+@pytest.mark.parametrize("text, side, sign", [
+    ("a person walks forward and turns left", "left", 1),
+    ("someone walks forward and then turns right", "right", -1)])
+def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, side, sign):
+    from core.analysis import heading
+    from core.text.vocabulary import content_parts
+    for seed in (0, 1):
+        m = gen(text=text, seconds=5.0, seed=seed)[0]
+        walk_turn = content_parts(f"walk-turn-{side}")
+        (period,) = m.meta["periods"]            # the walk and its turn: one period
+        assert period["parts"]["left_leg"] == walk_turn["left_leg"]
+        assert period["parts"]["trajectory"] == walk_turn["trajectory"]
+        h = np.unwrap(heading(m.positions()))
+        assert sign * (h[-1] - h[0]) > np.radians(60)     # was a right turn half the time
+
+
 def test_an_edit_carries_text_only_for_the_edited_parts(walk):
     edit = {"base": walk.slice(0, 60), "parts": ["left_arm"], "frames": [10, 50]}
     m = gen(text="a person waves the left hand", edit=edit)[0]

@@ -31,7 +31,7 @@ def _plan(request):
     if request.text:
         from ..text.decompose import decompose
         d = decompose(request.text, style=request.style)
-        periods = d["periods"]
+        periods = _as_trained(d["periods"])
         style = d.get("style")
         out = []
         for p in periods:
@@ -42,6 +42,36 @@ def _plan(request):
     parts = {k: request.parts.get(k, V.IDLE[k]) for k in PARTS}
     glob = _styled("", request.style) or None
     return [{"text": glob, "parts": parts, "weight": 1.0}]
+
+
+# A turn on its own ("walks forward and turns left": its second period) has no clip in the
+# data, whose turns are walks that curve (walk-turn-left/right), and the decomposer's legs,
+# "steps while turning", name no side: the model turned right about half the time for "turns
+# left". Such a period is said as the data's walk-turn of that side, merged with a forward
+# walk just before it (the data's clips are that walk and its turn).
+TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{side}"))
+         for side in ("left", "right")]
+WALK = V.content_parts("walk")
+
+
+def _as_trained(periods):
+    out = []
+    for p in periods:
+        turn = next((walk for moves, walk in TURNS
+                     if all(p["parts"].get(k) == t for k, t in moves.items())), None)
+        if turn is None:
+            out.append(p)
+            continue
+        parts = dict(p["parts"], **{k: turn[k] for k in ("left_leg", "right_leg", "trajectory")})
+        prev = out[-1] if out else None
+        if prev is not None and all(prev["parts"][k] == WALK[k] for k in
+                                    ("left_leg", "right_leg", "trajectory")):
+            parts.update({k: prev["parts"][k] for k in ("left_arm", "right_arm")})
+            out[-1] = {"text": f"{prev['text']} and {p['text']}", "parts": parts,
+                       "weight": prev["weight"] + p["weight"]}
+        else:
+            out.append(dict(p, parts=parts))
+    return out
 
 
 def _styled(phrase, style):
