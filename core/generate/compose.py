@@ -5,6 +5,8 @@ A text is decomposed (core.text.decompose) unless only part texts are given; giv
 override the decomposition's in every period. Each period's tokens are its global sentence
 (the whole prompt when there is one period, the period's own phrase otherwise) and its seven
 part texts, in the model's slot order. Frames are split among periods by their weights.
+A period the data has no clip of is said as the nearest content it has (`_as_trained`: a turn
+on its own is the data's walk-turn of that side).
 """
 import numpy as np
 
