@@ -153,6 +153,15 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
         assert sign * (h[-1] - h[0]) > np.radians(60)     # was a right turn half the time
 
 
+def test_a_said_turn_keeps_the_style_as_an_adjective():
+    from core.generate import compose
+    (p,) = compose.plan(Request(text="a person walks forward and turns left tiredly").validated()[0])
+    assert p["text"] == "a tired person walks forward turning left"
+    q = compose.plan(Request(text="a person runs, then turns right like an old man").validated()[0])
+    assert [x["text"] for x in q] == ["an elderly person runs",
+                                      "an elderly person walks forward turning right"]
+
+
 def test_an_edit_carries_text_only_for_the_edited_parts(walk):
     edit = {"base": walk.slice(0, 60), "parts": ["left_arm"], "frames": [10, 50]}
     m = gen(text="a person waves the left hand", edit=edit)[0]

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..skeleton import PARTS
 from ..text import vocabulary as V
+from ..text.captions import article, verb_phrases
 from .sampler import Conditioning
 
 
@@ -37,7 +38,8 @@ def _plan(request):
         style = d.get("style")
         out = []
         for p in periods:
-            glob = request.text if len(periods) == 1 else _styled(p["text"], style)
+            own = len(periods) == 1 and not p.get("said")      # the user's own sentence
+            glob = request.text if own else _styled(p["text"], style)
             parts = {k: request.parts.get(k, p["parts"][k]) for k in PARTS}
             out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
         return out
@@ -49,30 +51,32 @@ def _plan(request):
 # A turn on its own ("walks forward and turns left": its second period) has no clip in the
 # data, whose turns are walks that curve (walk-turn-left/right), and the decomposer's legs,
 # "steps while turning", name no side: the model turned right about half the time for "turns
-# left". Such a period is said as the data's walk-turn of that side, merged with a forward
-# walk just before it (the data's clips are that walk and its turn).
-TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{side}"))
-         for side in ("left", "right")]
+# left". Such a period is said as the data's walk-turn of that side (its part texts and its
+# caption verb phrase, with the style's adjective: the request's own words put the style
+# last, which the model heard less, bench style 0.73 -> 0.53), merged with a forward walk
+# just before it (the data's clips are that walk and its turn).
+TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{side}"),
+          verb_phrases({"content": f"walk-turn-{side}"})[0]) for side in ("left", "right")]
 WALK = V.content_parts("walk")
+LEGS = ("left_leg", "right_leg", "trajectory")
 
 
 def _as_trained(periods):
     out = []
     for p in periods:
-        turn = next((walk for moves, walk in TURNS
+        turn = next(((walk, phrase) for moves, walk, phrase in TURNS
                      if all(p["parts"].get(k) == t for k, t in moves.items())), None)
         if turn is None:
             out.append(p)
             continue
-        parts = dict(p["parts"], **{k: turn[k] for k in ("left_leg", "right_leg", "trajectory")})
+        walk, phrase = turn
+        parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
+        weight = p["weight"]
         prev = out[-1] if out else None
-        if prev is not None and all(prev["parts"][k] == WALK[k] for k in
-                                    ("left_leg", "right_leg", "trajectory")):
+        if prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):
             parts.update({k: prev["parts"][k] for k in ("left_arm", "right_arm")})
-            out[-1] = {"text": f"{prev['text']} and {p['text']}", "parts": parts,
-                       "weight": prev["weight"] + p["weight"]}
-        else:
-            out.append(dict(p, parts=parts))
+            weight += out.pop()["weight"]
+        out.append({"text": phrase, "parts": parts, "weight": weight, "said": True})
     return out
 
 
@@ -83,7 +87,7 @@ def _styled(phrase, style):
     adj = V.STYLES[style]["adjectives"]
     if not adj:
         return phrase
-    return f"a {adj[0]} person {phrase}".strip()
+    return f"{article(adj[0])} person {phrase}".strip()
 
 
 def frame_periods(periods, num_frames):

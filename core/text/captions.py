@@ -173,13 +173,13 @@ def third_person(verb):
 
 
 # ---- global sentences ----------------------------------------------------------------------
-def _article(word):
+def article(word):
     return ("an " if word[:1] in "aeiou" else "a ") + word
 
 
 def _fill(frame, vp, subject, noun, adj, adv, char):
     text = frame.format(s=subject, S=subject[:1].upper() + subject[1:], n=noun, vp=vp,
-                        adj=adj, a_adj=_article(adj) if adj else "", adv=adv, char=char,
+                        adj=adj, a_adj=article(adj) if adj else "", adv=adv, char=char,
                         Char=char[:1].upper() + char[1:])
     return " ".join(text.split())
 
@@ -190,7 +190,7 @@ def _style_words(style):
     s = V.STYLES[style or "normal"]
     adj, adv, char = list(s["adjectives"]), list(s["adverbs"]), list(s["characters"])
     adv = adv or [f"in a {a} way" for a in adj]
-    char = char or [f"like {_article(a)} person" for a in adj]
+    char = char or [f"like {article(a)} person" for a in adj]
     return adj, adv, char
 
 
