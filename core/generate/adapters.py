@@ -7,6 +7,9 @@
     diffusion_guided_from_start, diffusion_network_path
                          ablations of this session's sampling: guidance on the pure-noise step
                          too; the network's own ground path (no postprocess.root_from_feet)
+    diffusion_unguided_start_always
+                         the pure-noise step unguided for paths, edits and keyframes too
+                         (tools/suite_seeds.py; not a bench row)
     GENERATOR_DIR=...    environment variable: score another trained model folder (ablations)
 
 A bench task (core.bench) maps onto a Request field by field.
@@ -85,8 +88,14 @@ def diffusion_network_path(task, seed=0):
         return _run(task, seed)
 
 
+def diffusion_unguided_start_always(task, seed=0):
+    with _setting(pipeline, "_guide_below", lambda req: pipeline.GUIDANCE_START):
+        return _run(task, seed)
+
+
 diffusion_guided_from_start.name = "generator, guided from the first step (ablation)"
 diffusion_network_path.name = "generator, network's own ground path (ablation)"
+diffusion_unguided_start_always.name = "generator, pure-noise step unguided everywhere"
 
 
 _bank = {}

@@ -190,10 +190,14 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
                           progress=progress, progress_span=span,
-                          guide_below=GUIDANCE_START if _free(req) else 1.0)
+                          guide_below=_guide_below(req))
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
+
+
+def _guide_below(req):
+    return GUIDANCE_START if _free(req) else 1.0
 
 
 def _free(req):
