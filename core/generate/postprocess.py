@@ -10,7 +10,7 @@ free motion's ground path along its planted feet (only where no path, base or ke
 import numpy as np
 
 from .. import quat as Q
-from ..footpin import contact_runs
+from ..footpin import contact_runs, two_bone_turns
 from ..skeleton import JOINT_INDEX, PART_INDICES
 from .representation import CONTACTS, split_pelvis
 
@@ -189,64 +189,54 @@ def root_from_feet(motion, contacts, sigma=1.0):
 
 
 def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
-    """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
-    toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
-    frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
+    """Hold each free leg's foot still during its contact runs (contacts (T, 4): left ankle,
+    left toe, right ankle, right toe), eased in and out over `ease` frames, by two-bone IK on
+    hip and knee; the foot keeps its world orientation. Frames with the ankle down lock the
+    ankle at its mean over them; toe-only frames (heel off) lock the toe at its mean, the
+    ankle placed where the foot's own pose puts it around that toe (locking the ankle there
+    slid the toe: a third of the generator's skating frames)."""
     out = motion.copy()
     T = motion.num_frames
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
         hip, knee, ankle, cols = LEGS[leg]
-        c = contacts[:, cols[0]] | contacts[:, cols[1]]
-        target = pos[:, JOINT_INDEX[ankle]].copy()
+        a, toe = JOINT_INDEX[ankle], CONTACT_JOINTS[cols[1]]
+        heel, tip = contacts[:, cols[0]], contacts[:, cols[1]]
+        target = pos[:, a].copy()
         weight = np.zeros(T)
-        for s, e in contact_runs(c, shortest=1):
+        for s, e in contact_runs(heel | tip, shortest=1):
             if e - s < 2:
                 continue
-            lock = pos[s:e, JOINT_INDEX[ankle]].mean(0)
+            down = heel[s:e]
+            ankle_lock = pos[s:e][down, a].mean(0) if down.any() else None
+            toe_lock = pos[s:e][tip[s:e], toe].mean(0) if tip[s:e].any() else None
             lo, hi = max(0, s - ease), min(T, e + ease)
             for f in range(lo, hi):
                 w = 1.0 if s <= f < e else 1.0 - (min(abs(f - s), abs(f - (e - 1))) / (ease + 1))
                 if w > weight[f]:
+                    k = min(max(f, s), e - 1)              # the run frame that decides the lock
+                    lock = ankle_lock if down[k - s] else toe_lock + pos[f, a] - pos[f, toe]
                     weight[f] = w
-                    target[f] = w * lock + (1 - w) * pos[f, JOINT_INDEX[ankle]]
+                    target[f] = w * lock + (1 - w) * pos[f, a]
         on = weight > 0
         if on.any():
-            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                               target, on, pos[on], g[on])
+            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], a, target, on, pos[on],
+                               g[on])
     return out
 
 
-def _norm(v):
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
-
-
 def _two_bone_ik(motion, a, b, c, target, on, pos, g):
-    """Analytic two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`, from
-    the motion's world positions and rotations on those frames (pos, g)."""
+    """Two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`, from the
+    motion's world positions and rotations on those frames (pos, g): core.footpin's turns of
+    the two bones (a straight leg bends about the body's left axis); the foot keeps its world
+    orientation."""
     out = motion.copy()
-    pa, pb, pc, t = pos[:, a], pos[:, b], pos[:, c], target[on]
-    lab = np.linalg.norm(pb - pa, axis=-1)
-    lbc = np.linalg.norm(pc - pb, axis=-1)
-    lat = np.clip(np.linalg.norm(t - pa, axis=-1), 1e-4, (lab + lbc) * 0.999)
-
-    def ang(u, v):
-        return np.arccos(np.clip(np.sum(_norm(u) * _norm(v), -1), -1.0, 1.0))
-    ac_ab0, ba_bc0, ac_at0 = ang(pc - pa, pb - pa), ang(pa - pb, pc - pb), ang(pc - pa, t - pa)
-    ac_ab1 = np.arccos(np.clip((lbc ** 2 - lab ** 2 - lat ** 2) / (-2 * lab * lat), -1, 1))
-    ba_bc1 = np.arccos(np.clip((lat ** 2 - lab ** 2 - lbc ** 2) / (-2 * lab * lbc), -1, 1))
-    axis0 = _norm(np.cross(pc - pa, pb - pa))
-    axis1 = _norm(np.cross(pc - pa, t - pa))
-    r0 = Q.from_axis_angle(axis0, ac_ab1 - ac_ab0)
-    r1 = Q.from_axis_angle(axis0, ba_bc1 - ba_bc0)
-    r2 = Q.from_axis_angle(axis1, ac_at0)
-    ga, gb, gc = g[:, a], g[:, b], g[:, c]
+    hinge = pos[:, JOINT_INDEX["left_hip"]] - pos[:, JOINT_INDEX["right_hip"]]
+    Da, Db = two_bone_turns(pos[:, a], pos[:, b], pos[:, c], target[on], hinge)
+    ga_new, gb_new = Q.mul(Da, g[:, a]), Q.mul(Db, g[:, b])
     rot = out.rotations
-    rot[on, a] = Q.mul(rot[on, a], Q.mul(Q.conj(ga), Q.mul(r2, Q.mul(r0, ga))))
-    rot[on, b] = Q.mul(rot[on, b], Q.mul(Q.conj(gb), Q.mul(r1, gb)))
-    gb_new = Q.mul(Q.mul(r2, r0), Q.mul(r1, gb))
-    rot[on, c] = Q.mul(Q.conj(gb_new), gc)          # the foot keeps its world orientation
-    for j in (a, b, c):
-        rot[on, j] = Q.normalize(rot[on, j])
+    rot[on, a] = Q.normalize(Q.mul(rot[on, a], Q.mul(Q.conj(g[:, a]), ga_new)))
+    rot[on, b] = Q.normalize(Q.mul(Q.conj(ga_new), gb_new))
+    rot[on, c] = Q.normalize(Q.mul(Q.conj(gb_new), g[:, c]))
     return out
