@@ -305,22 +305,15 @@ def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):
     assert np.array_equal(out.root_translation[:, 2], drifted.root_translation[:, 2])
 
 
-def test_planting_a_heel_off_foot_holds_its_toe(walk):
-    m = walk.slice(0, 90)
-    contacts = m.foot_contacts()
-    contacts[:, 0] = False                  # the left heel never down: toe-only contacts
-    noisy = m.copy()
-    rng = np.random.default_rng(1)
-    for j in PART_INDICES["left_leg"]:
-        noisy.rotations[:, j] = Q.mul(noisy.rotations[:, j],
-                                      Q.from_axis_angle(np.array([1.0, 0, 0]),
-                                                        0.08 * rng.standard_normal(90)))
-    fixed = P.plant_feet(noisy, contacts, ["left_leg"])
-    toe = JOINT_INDEX["left_foot"]
-    step = lambda x: np.linalg.norm(np.diff(x.positions()[:, toe], axis=0), axis=-1)  # noqa
-    both = contacts[1:, 1] & contacts[:-1, 1]
-    assert both.sum() > 10 and np.isfinite(fixed.rotations).all()
-    assert step(fixed)[both].mean() < 0.3 * step(noisy)[both].mean()
+def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():
+    from core.motion import Motion
+    from core.skeleton import REST_OFFSETS
+    rest = Motion(20.0, np.tile([0.0, 0.0, 0.96], (10, 1)),
+                  np.tile([1.0, 0.0, 0.0, 0.0], (10, 22, 1)), REST_OFFSETS.copy())
+    contacts = np.ones((10, 4), dtype=bool)            # straight legs, feet already still
+    out = P.plant_feet(rest, contacts)                 # (the previous IK gave NaN here)
+    assert np.isfinite(out.rotations).all()
+    assert np.allclose(out.positions(), rest.positions(), atol=1e-4)   # reach clamp: 0.1 mm
 
 
 # ---- what the model knows -----------------------------------------------------------------------

@@ -189,40 +189,32 @@ def root_from_feet(motion, contacts, sigma=1.0):
 
 
 def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
-    """Hold each free leg's foot still during its contact runs (contacts (T, 4): left ankle,
-    left toe, right ankle, right toe), eased in and out over `ease` frames, by two-bone IK on
-    hip and knee; the foot keeps its world orientation. Frames with the ankle down lock the
-    ankle at its mean over them; toe-only frames (heel off) lock the toe at its mean, the
-    ankle placed where the foot's own pose puts it around that toe (locking the ankle there
-    slid the toe: a third of the generator's skating frames)."""
+    """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
+    toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
+    frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
     out = motion.copy()
     T = motion.num_frames
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
         hip, knee, ankle, cols = LEGS[leg]
-        a, toe = JOINT_INDEX[ankle], CONTACT_JOINTS[cols[1]]
-        heel, tip = contacts[:, cols[0]], contacts[:, cols[1]]
-        target = pos[:, a].copy()
+        c = contacts[:, cols[0]] | contacts[:, cols[1]]
+        target = pos[:, JOINT_INDEX[ankle]].copy()
         weight = np.zeros(T)
-        for s, e in contact_runs(heel | tip, shortest=1):
+        for s, e in contact_runs(c, shortest=1):
             if e - s < 2:
                 continue
-            down = heel[s:e]
-            ankle_lock = pos[s:e][down, a].mean(0) if down.any() else None
-            toe_lock = pos[s:e][tip[s:e], toe].mean(0) if tip[s:e].any() else None
+            lock = pos[s:e, JOINT_INDEX[ankle]].mean(0)
             lo, hi = max(0, s - ease), min(T, e + ease)
             for f in range(lo, hi):
                 w = 1.0 if s <= f < e else 1.0 - (min(abs(f - s), abs(f - (e - 1))) / (ease + 1))
                 if w > weight[f]:
-                    k = min(max(f, s), e - 1)              # the run frame that decides the lock
-                    lock = ankle_lock if down[k - s] else toe_lock + pos[f, a] - pos[f, toe]
                     weight[f] = w
-                    target[f] = w * lock + (1 - w) * pos[f, a]
+                    target[f] = w * lock + (1 - w) * pos[f, JOINT_INDEX[ankle]]
         on = weight > 0
         if on.any():
-            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], a, target, on, pos[on],
-                               g[on])
+            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
+                               target, on, pos[on], g[on])
     return out
 
 
