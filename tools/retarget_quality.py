@@ -180,6 +180,16 @@ def _direction_errors(smpl, rig, present):
     return np.array(errs)
 
 
+def _toe_cm(arr, t, present):
+    """Largest toe height error (cm) of target t against SMPL on SMPL's toe-down frames (a rig
+    without toe bones: its ankle bones' tails)."""
+    from core.skeleton import TOES
+    smpl = arr["smpl"][:, list(TOES), 2]
+    rig = (arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2]
+           if "left_foot" in present else arr[t + "_ankle_tails"][:, :, 2])
+    return 100 * np.abs(rig - smpl)[smpl < 0.02].max()
+
+
 def _slides(points, smpl):
     """Ankle slide (mean, max mm over both legs) on the SMPL ankle-contact frames; points
     (T, 2, 3) the rig's left and right ankles."""
@@ -229,7 +239,6 @@ def _blender_results(prefix, script, arrays, extra=()):
 def rigify_figures():
     """The figures of the generated-Rigify tests (tests/blender_scripts/rigify_check.py) in
     bpy 4.5 and 5.0, and core's foot-pin pass on real walks onto a taller A-pose rig."""
-    from core.skeleton import TOES
     runs = _blender_results("rigify_bench_", "rigify_check.py", "rigify_arrays.npz")
     if runs is None:
         return 1
@@ -241,13 +250,10 @@ def rigify_figures():
         for t, info in res["apply"].items():
             present = info["present"]
             errs = _direction_errors(arr["smpl"], arr[t], present)
-            smpl = arr["smpl"][:, list(TOES), 2]
-            rig = arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2]
-            contact = smpl < 0.02
             ankles = arr[t][:, [present.index(f"{s}_ankle") for s in ("left", "right")]]
             mean, worst = _slides(ankles, arr["smpl"])
             print(f"{t:12s} {errs.max():11.4f} {errs.mean():9.4f} "
-                  f"{100 * np.abs(rig - smpl)[contact].max():7.3f} {info['flips']:5d} "
+                  f"{_toe_cm(arr, t, present):7.3f} {info['flips']:5d} "
                   f"{info['keyed_bones']:5d} {info['seconds']:8.3f} {mean:15.2f} / {worst:.2f}")
         print("10 s action (300 frames): " + ", ".join(
             f"{m} {v['seconds']:.3f} s" for m, v in res["long"].items()))
@@ -288,7 +294,6 @@ def blender_rigs():
     import tempfile
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from conftest import bandai_files
-    from core.skeleton import TOES
     real = Path(tempfile.mkdtemp(prefix="rig_bench_bvh_")) / "real_walk.bvh"
     real.write_text(lzma.open(bandai_files(2, "walk")[1], "rt").read())
     ref = R.retarget_bvh(real).positions()
@@ -302,12 +307,8 @@ def blender_rigs():
         for t, info in res["apply"].items():
             present = info["present"]
             errs = _direction_errors(arr["smpl"], arr[t], present)
-            smpl = arr["smpl"][:, list(TOES), 2]
-            rig = arr[t][:, [present.index(f"{s}_foot") for s in ("left", "right")], 2] \
-                if "left_foot" in present else arr[t + "_ankle_tails"][:, :, 2]
-            contact = smpl < 0.02
             print(f"{t:16s} {len(present):6d} {errs.max():11.4f} {errs.mean():9.4f} "
-                  f"{100 * np.abs(rig - smpl)[contact].max():7.3f} {info['flips']:5d} "
+                  f"{_toe_cm(arr, t, present):7.3f} {info['flips']:5d} "
                   f"{info['seconds']:8.3f}")
         print(f"10 s action (300 frames) onto the UE5 rig: {res['long_seconds']:.3f} s")
         d = np.linalg.norm(arr["smpl_back"] - arr["smpl"], axis=-1)

@@ -16,9 +16,9 @@ import time
 import bpy
 import numpy as np
 from mathutils import Euler, Vector
+from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
 
 ZIP, OUT = sys.argv[1:3]
-MODULE = "bl_ext.user_default.text2motion"
 result = {"blender": bpy.app.version_string}
 arrays = {}
 
@@ -27,14 +27,6 @@ def save():
     with open(os.path.join(OUT, "result.json"), "w") as f:
         json.dump(result, f, indent=1)
     np.savez(os.path.join(OUT, "arrays.npz"), **arrays)
-
-
-def call(op, *args, **kw):
-    """(status, message): an ERROR report raises RuntimeError in a script."""
-    try:
-        return sorted(op(*args, **kw)), ""
-    except RuntimeError as e:
-        return "RuntimeError", str(e).strip()
 
 
 def keys_of(action, obj):
@@ -72,9 +64,9 @@ def clear_scene():
         bpy.data.actions.remove(a)
 
 
-bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
+enabled = install(ZIP)
 ext = sys.modules.get(MODULE)
-result["enabled"] = ext is not None and bpy.context.preferences.addons.get(MODULE) is not None
+result["enabled"] = ext is not None and enabled
 if not result["enabled"]:
     save()
     sys.exit(0)

@@ -14,9 +14,9 @@ import sys
 import bpy
 import numpy as np
 from mathutils import Matrix
+from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
 
 ZIP, NPZ, NAN_NPZ, OUT, BVH = sys.argv[1:6]
-MODULE = "bl_ext.user_default.text2motion"
 OPERATORS = ("MOTION_OT_create_armature", "MOTION_OT_import_motion", "MOTION_OT_import_bvh")
 result = {"blender": bpy.app.version_string,
           "user_resources": os.environ.get("BLENDER_USER_RESOURCES")}
@@ -34,16 +34,7 @@ def scene_state():
             "frames": [s.frame_start, s.frame_end, s.render.fps]}
 
 
-def call(op, **kw):
-    """(result set or 'RuntimeError', message): an ERROR report raises RuntimeError in Python."""
-    try:
-        return sorted(op(**kw)), ""
-    except RuntimeError as e:
-        return "RuntimeError", str(e).strip()
-
-
-bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-result["enabled"] = bpy.context.preferences.addons.get(MODULE) is not None
+result["enabled"] = install(ZIP)
 result["registered"] = registered()
 result["module_file"] = getattr(sys.modules.get(MODULE), "__file__", None)
 if not all(result["registered"].values()):

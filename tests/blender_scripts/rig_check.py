@@ -18,17 +18,10 @@ import time
 import bpy
 import numpy as np
 from mathutils import Matrix
+from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT, REAL_BVH = sys.argv[1:6]
-MODULE = "bl_ext.user_default.text2motion"
 result = {"blender": bpy.app.version_string}
-
-
-def call(op, **kw):
-    try:
-        return sorted(op(**kw)), ""
-    except RuntimeError as e:
-        return "RuntimeError", str(e).strip()
 
 
 def scene_state():
@@ -42,8 +35,7 @@ def scene_state():
                          for o in bpy.data.objects}}
 
 
-bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-result["enabled"] = bpy.context.preferences.addons.get(MODULE) is not None
+result["enabled"] = install(ZIP)
 result["registered"] = {n: hasattr(bpy.types, n) for n in (
     "MOTION_OT_apply_to_rig", "MOTION_OT_export_motion", "MOTION_OT_retarget_armature",
     "MOTION_PT_rig")}

@@ -16,17 +16,10 @@ import time
 
 import bpy
 import numpy as np
+from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT = sys.argv[1:5]
-MODULE = "bl_ext.user_default.text2motion"
 result = {"blender": bpy.app.version_string}
-
-
-def call(op, **kw):
-    try:
-        return sorted(op(**kw)), ""
-    except RuntimeError as e:
-        return "RuntimeError", str(e).strip()
 
 
 def scene_state():
@@ -39,8 +32,7 @@ def scene_state():
                          for o in bpy.data.objects}}
 
 
-bpy.ops.extensions.package_install_files(filepath=ZIP, repo="user_default", enable_on_install=True)
-result["enabled"] = bpy.context.preferences.addons.get(MODULE) is not None
+result["enabled"] = install(ZIP)
 skeleton = importlib.import_module(MODULE + ".core.skeleton")
 compat = importlib.import_module(MODULE + ".addon.compat")
 JOINTS = skeleton.JOINTS
