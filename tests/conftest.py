@@ -1,5 +1,8 @@
-"""Shared test fixtures: where the real data is, and small helpers to find clips in it."""
+"""Shared test fixtures: where the real data is, and small helpers to find clips in it; the
+bpy module of each Blender version, and a runner for the scripts it runs."""
+import json
 import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -67,3 +70,20 @@ def extension_zips(tmp_path_factory):
 def extension_zip(extension_zips):
     """The linux-x64 zip: what every Blender test installs into clean user resources."""
     return extension_zips[PLATFORM_ZIP]
+
+
+# bpy as a Python module, per Blender version (make setup installs both)
+PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
+
+
+def run_bpy_script(version, script, args, out, user, timeout):
+    """tests/blender_scripts/SCRIPT run by bpy `version` with BLENDER_USER_RESOURCES=user and
+    its arguments; OUT/result.json, read back. Skips where that bpy is not installed."""
+    python = PYTHONS[version]
+    if not python.exists():
+        pytest.skip(f"{python} missing (run `make setup`)")
+    r = subprocess.run([str(python), str(ROOT / "tests" / "blender_scripts" / script),
+                        *map(str, args)], env={**os.environ, "BLENDER_USER_RESOURCES": str(user)},
+                       capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return json.loads((Path(out) / "result.json").read_text())

@@ -4,32 +4,21 @@ bit for bit), curve following in world space, keyed poses, cancel, bad input, pa
 disable. The bpy 5.0 environment has no onnxruntime of its own: there the zip's bundled wheels
 are what runs. tests/blender_scripts/addon_check.py drives Blender; this file judges."""
 import json
-import os
-import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import PYTHONS, run_bpy_script
 
-PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
-SCRIPT = ROOT / "tests" / "blender_scripts" / "addon_check.py"
 FPS = 30
 CM = 0.01
 
 
 @pytest.fixture(scope="module", params=sorted(PYTHONS))
 def run(request, extension_zip, tmp_path_factory):
-    python = PYTHONS[request.param]
-    if not python.exists():
-        pytest.skip(f"{python} missing (run `make setup`)")
     out = tmp_path_factory.mktemp(f"addon{request.param}")
     user = tmp_path_factory.mktemp(f"user{request.param}")
-    r = subprocess.run([str(python), str(SCRIPT), extension_zip, str(out)],
-                       env={**os.environ, "BLENDER_USER_RESOURCES": str(user)},
-                       capture_output=True, text=True, timeout=900)
-    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    res = json.loads((out / "result.json").read_text())
+    res = run_bpy_script(request.param, "addon_check.py", [extension_zip, out], out, user, 900)
     res["version"] = request.param
     res["user"] = str(user)
     return res, dict(np.load(out / "arrays.npz"))

@@ -1,15 +1,13 @@
 """The extension in real Blender (bpy 4.5 and 5.0, background mode, fresh user resources):
 manifest validation, build, install + enable, operators, exact pose check, read-back, bad
 input, disable. Each bpy runs in its own subprocess (tests/blender_scripts/extension_check.py)."""
-import json
-import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from conftest import DATA, ROOT
+from conftest import DATA, PYTHONS, ROOT, run_bpy_script
 from core import quat as Q
 from core.motion import load_npz, rest_motion, save_npz
 from core.skeleton import JOINT_INDEX, JOINTS, rest_positions, scaled_offsets
@@ -17,8 +15,6 @@ from core.skeleton import JOINT_INDEX, JOINTS, rest_positions, scaled_offsets
 sys.path.insert(0, str(ROOT / "tools"))
 import build_extension  # noqa: E402
 
-PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
-SCRIPT = ROOT / "tests" / "blender_scripts" / "extension_check.py"
 MM = 1e-3
 REAL_BVH = DATA / "Bandai-Namco-Research-Motiondataset-2" / "data" / \
     "dataset-2_wave-left-hand_normal_001.bvh.xz"
@@ -88,17 +84,11 @@ def motion_files(tmp_path_factory):
 
 @pytest.fixture(scope="session", params=sorted(PYTHONS))
 def blender_run(request, extension_zip, motion_files, tmp_path_factory):
-    python = PYTHONS[request.param]
-    if not python.exists():
-        pytest.skip(f"{python} missing (run `make setup`)")
     out = tmp_path_factory.mktemp(f"bpy{request.param}")
-    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
     _, npz, nan_npz = motion_files
-    r = subprocess.run([str(python), str(SCRIPT), extension_zip, str(npz), str(nan_npz), str(out),
-                        str(REAL_BVH)],
-                       env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr[-3000:]
-    result = json.loads((out / "result.json").read_text())
+    result = run_bpy_script(request.param, "extension_check.py",
+                            [extension_zip, npz, nan_npz, out, REAL_BVH], out,
+                            out / "user_resources", 300)
     assert result["blender"].startswith(request.param)
     return result, out
 

@@ -2,15 +2,12 @@
 a real clip on the SMPL armature applied to the bundled Rigify's human meta-rig, a Mixamo-named
 Y-up centimetre rig and a UE5-named A-pose rig with rolls; directions, toes, flips, exports
 re-imported, bad input (tests/blender_scripts/rig_check.py does the Blender side)."""
-import json
-import os
-import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from conftest import ROOT, bandai_files
+from conftest import PYTHONS, ROOT, bandai_files, run_bpy_script
 from core import retarget as R
 from core.motion import load_npz, save_npz
 from core.rigapply import _next_mapped
@@ -19,8 +16,6 @@ from core.skeleton import JOINT_INDEX, JOINTS, TOES
 sys.path.insert(0, str(ROOT / "tools"))
 import build_extension  # noqa: E402
 
-PYTHONS = {"4.5": ROOT / ".venv" / "bin" / "python", "5.0": ROOT / ".venv50" / "bin" / "python"}
-SCRIPT = ROOT / "tests" / "blender_scripts" / "rig_check.py"
 TARGETS = ("rigify_metarig", "mixamo", "ue5_a_pose")
 I = JOINT_INDEX
 
@@ -50,16 +45,10 @@ def clips(tmp_path_factory, data_dir):
 
 @pytest.fixture(scope="session", params=sorted(PYTHONS))
 def rig_run(request, rig_zip, clips, tmp_path_factory):
-    python = PYTHONS[request.param]
-    if not python.exists():
-        pytest.skip(f"{python} missing (run `make setup`)")
     out = tmp_path_factory.mktemp(f"rig{request.param}")
-    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
-    r = subprocess.run([str(python), str(SCRIPT), str(rig_zip), str(clips[0]), str(clips[1]),
-                        str(out), str(clips[2])], env=env, capture_output=True, text=True,
-                       timeout=600)
-    assert r.returncode == 0, r.stderr[-3000:]
-    result = json.loads((out / "result.json").read_text())
+    result = run_bpy_script(request.param, "rig_check.py",
+                            [rig_zip, clips[0], clips[1], out, clips[2]], out,
+                            out / "user_resources", 600)
     assert result["blender"].startswith(request.param)
     return result, dict(np.load(out / "rig_arrays.npz"))
 
@@ -183,21 +172,11 @@ def test_bad_input_is_one_report_and_changes_nothing(rig_run, case, words):
 
 
 # ---- a generated Rigify rig: FK controls or DEF bones, and the foot pin -------------------
-RIGIFY_SCRIPT = ROOT / "tests" / "blender_scripts" / "rigify_check.py"
-
-
 @pytest.fixture(scope="session", params=sorted(PYTHONS))
 def rigify_run(request, rig_zip, clips, tmp_path_factory):
-    python = PYTHONS[request.param]
-    if not python.exists():
-        pytest.skip(f"{python} missing (run `make setup`)")
     out = tmp_path_factory.mktemp(f"rigify{request.param}")
-    env = dict(os.environ, BLENDER_USER_RESOURCES=str(out / "user_resources"))
-    r = subprocess.run([str(python), str(RIGIFY_SCRIPT), str(rig_zip), str(clips[0]),
-                        str(clips[1]), str(out)], env=env, capture_output=True, text=True,
-                       timeout=900)
-    assert r.returncode == 0, r.stderr[-3000:]
-    result = json.loads((out / "result.json").read_text())
+    result = run_bpy_script(request.param, "rigify_check.py", [rig_zip, clips[0], clips[1], out],
+                            out, out / "user_resources", 900)
     assert result["blender"].startswith(request.param)
     return result, dict(np.load(out / "rigify_arrays.npz"))
 

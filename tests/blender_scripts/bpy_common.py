@@ -18,3 +18,22 @@ def install(zip_path):
     bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default",
                                              enable_on_install=True)
     return bpy.context.preferences.addons.get(MODULE) is not None
+
+
+def smpl_source(npz):
+    """An SMPL armature "SMPL" with the motion file imported onto it: (object, the import's
+    call() result, the scene's frames)."""
+    call(bpy.ops.motion.create_armature, name="SMPL")
+    imported = call(bpy.ops.motion.import_motion, filepath=npz, armature="SMPL")
+    scene = bpy.context.scene
+    return bpy.data.objects["SMPL"], imported, list(range(scene.frame_start, scene.frame_end + 1))
+
+
+def human_metarig():
+    """The bundled Rigify's human meta-rig, named "metarig", in object mode."""
+    bpy.ops.preferences.addon_enable(module="rigify")
+    bpy.ops.object.armature_human_metarig_add()
+    meta = bpy.context.active_object
+    meta.name = "metarig"
+    bpy.ops.object.mode_set(mode='OBJECT')
+    return meta

@@ -18,7 +18,7 @@ import time
 import bpy
 import numpy as np
 from mathutils import Matrix
-from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
+from bpy_common import MODULE, call, human_metarig, install, smpl_source  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT, REAL_BVH = sys.argv[1:6]
 result = {"blender": bpy.app.version_string}
@@ -129,18 +129,11 @@ UE5 = sided({"pelvis": "pelvis", "spine1": "spine_01", "spine2": "spine_03",
         ("wrist", "hand"))})
 
 # ---- the SMPL source ---------------------------------------------------------------------
-call(bpy.ops.motion.create_armature, name="SMPL")
-smpl = bpy.data.objects["SMPL"]
-result["import"] = call(bpy.ops.motion.import_motion, filepath=NPZ, armature="SMPL")
+smpl, result["import"], frames = smpl_source(NPZ)
 scene = bpy.context.scene
-frames = list(range(scene.frame_start, scene.frame_end + 1))
 
 # ---- targets -----------------------------------------------------------------------------
-bpy.ops.preferences.addon_enable(module="rigify")
-bpy.ops.object.armature_human_metarig_add()
-meta = bpy.context.active_object
-meta.name = "metarig"
-bpy.ops.object.mode_set(mode='OBJECT')
+meta = human_metarig()
 targets = {"rigify_metarig": meta,
            "mixamo": build("Mixamo", MIXAMO, y_up_cm=True),
            "ue5_a_pose": build("UE5", UE5, apose=45.0, roll_seed=5, extras=True)}

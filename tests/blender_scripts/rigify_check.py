@@ -16,7 +16,7 @@ import time
 
 import bpy
 import numpy as np
-from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
+from bpy_common import MODULE, call, human_metarig, install, smpl_source  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT = sys.argv[1:5]
 result = {"blender": bpy.app.version_string}
@@ -39,17 +39,10 @@ JOINTS = skeleton.JOINTS
 for o in list(bpy.data.objects):
     bpy.data.objects.remove(o)
 
-call(bpy.ops.motion.create_armature, name="SMPL")
-smpl = bpy.data.objects["SMPL"]
-result["import"] = call(bpy.ops.motion.import_motion, filepath=NPZ, armature="SMPL")
+smpl, result["import"], frames = smpl_source(NPZ)
 scene = bpy.context.scene
-frames = list(range(scene.frame_start, scene.frame_end + 1))
 
-bpy.ops.preferences.addon_enable(module="rigify")
-bpy.ops.object.armature_human_metarig_add()
-meta = bpy.context.active_object
-meta.name = "metarig"
-bpy.ops.object.mode_set(mode='OBJECT')
+meta = human_metarig()
 bpy.ops.pose.rigify_generate()
 rig = meta.data.rigify_target_rig
 rig.name = "rig"
