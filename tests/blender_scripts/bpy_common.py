@@ -1,6 +1,9 @@
 """What every bpy check script here does the same way. They run as `python SCRIPT.py ...`, so
 this folder is on sys.path and `from bpy_common import ...` finds this file."""
+import importlib
+
 import bpy
+import numpy as np
 
 MODULE = "bl_ext.user_default.text2motion"
 
@@ -37,3 +40,28 @@ def human_metarig():
     meta.name = "metarig"
     bpy.ops.object.mode_set(mode='OBJECT')
     return meta
+
+
+def world_points(obj, names, frames, tails=False):
+    """(T, len(names), 3) evaluated world heads (or tails) of pose bones over `frames`."""
+    scene, out = bpy.context.scene, []
+    for f in frames:
+        scene.frame_set(f)
+        mw = obj.matrix_world
+        out.append([list(mw @ (obj.pose.bones[n].tail if tails else obj.pose.bones[n].head))
+                    for n in names])
+    return np.array(out)
+
+
+def quaternion_flips(action, obj):
+    """(sign flips between consecutive quaternion keys, keyed bones) of an action's
+    rotation_quaternion curves: 0 flips = every bone's keys stay in one hemisphere."""
+    compat = importlib.import_module(MODULE + ".addon.compat")
+    curves = {}
+    for fc in compat.fcurves(action, obj):
+        if fc.data_path.endswith("rotation_quaternion"):
+            vals = np.zeros(len(fc.keyframe_points) * 2)
+            fc.keyframe_points.foreach_get("co", vals)
+            curves.setdefault(fc.data_path, {})[fc.array_index] = vals[1::2]
+    q = np.array([[c[i] for i in range(4)] for c in curves.values()])   # (B, 4, T)
+    return int((np.einsum("bit,bit->bt", q[:, :, 1:], q[:, :, :-1]) < 0).sum()), len(curves)

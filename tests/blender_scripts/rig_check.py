@@ -18,7 +18,8 @@ import time
 import bpy
 import numpy as np
 from mathutils import Matrix
-from bpy_common import MODULE, call, human_metarig, install, smpl_source  # this folder (bpy_common.py)
+from bpy_common import (MODULE, call, human_metarig, install, quaternion_flips,
+                        smpl_source, world_points)  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT, REAL_BVH = sys.argv[1:6]
 result = {"blender": bpy.app.version_string}
@@ -178,26 +179,7 @@ for o in (snake, one_arm):
 
 
 # ---- apply to each target ----------------------------------------------------------------
-def world_heads(obj, names):
-    """(T, len(names), 3) evaluated world heads over the scene frames."""
-    out = []
-    for f in frames:
-        scene.frame_set(f)
-        mw = obj.matrix_world
-        out.append([list(mw @ obj.pose.bones[n].head) for n in names])
-    return np.array(out)
-
-
-def world_tails(obj, names):
-    out = []
-    for f in frames:
-        scene.frame_set(f)
-        mw = obj.matrix_world
-        out.append([list(mw @ obj.pose.bones[n].tail) for n in names])
-    return np.array(out)
-
-
-arrays = {"smpl": world_heads(smpl, JOINTS)}
+arrays = {"smpl": world_points(smpl, JOINTS, frames)}
 result["apply"] = {}
 for label, obj in targets.items():
     rest_before = scene_state()["rest"][obj.name]
@@ -215,21 +197,12 @@ for label, obj in targets.items():
         info["mapping"] = mapping
         names = [mapping[j] or "" for j in JOINTS]
         present = [j for j in JOINTS if mapping[j]]
-        arrays[label] = world_heads(obj, [mapping[j] for j in present])
+        arrays[label] = world_points(obj, [mapping[j] for j in present], frames)
         info["present"] = present
         toe_tail = [mapping[f"{s}_ankle"] for s in ("left", "right")]
-        arrays[label + "_ankle_tails"] = world_tails(obj, toe_tail)
+        arrays[label + "_ankle_tails"] = world_points(obj, toe_tail, frames, tails=True)
         # quaternion keys: consecutive values in one hemisphere
-        compat = importlib.import_module(MODULE + ".addon.compat")
-        curves = {}
-        for fc in compat.fcurves(action, obj):
-            if fc.data_path.endswith("rotation_quaternion"):
-                vals = np.zeros(len(fc.keyframe_points) * 2)
-                fc.keyframe_points.foreach_get("co", vals)
-                curves.setdefault(fc.data_path, {})[fc.array_index] = vals[1::2]
-        q = np.array([[c[i] for i in range(4)] for c in curves.values()])   # (B, 4, T)
-        info["flips"] = int((np.einsum("bit,bit->bt", q[:, :, 1:], q[:, :, :-1]) < 0).sum())
-        info["keyed_bones"] = len(curves)
+        info["flips"], info["keyed_bones"] = quaternion_flips(action, obj)
     result["apply"][label] = info
 
 # ---- speed: a 10 s action onto the UE5 rig -----------------------------------------------
@@ -249,7 +222,7 @@ result["retarget_armature"] = call(bpy.ops.motion.retarget_armature, source="UE5
                                    name="SMPL_back")
 back = bpy.data.objects.get("SMPL_back")
 if back is not None:
-    arrays["smpl_back"] = world_heads(back, JOINTS)
+    arrays["smpl_back"] = world_points(back, JOINTS, frames)
 
 # A real BVH through Blender's own importer, then onto SMPL from the scene armature.
 old = set(bpy.data.objects)
@@ -263,7 +236,7 @@ if bvh_smpl is not None:
     keep = frames
     lo, hi = bvh_smpl.animation_data.action.frame_range
     frames = list(range(int(lo), int(hi) + 1))
-    arrays["smpl_from_bvh"] = world_heads(bvh_smpl, JOINTS)
+    arrays["smpl_from_bvh"] = world_points(bvh_smpl, JOINTS, frames)
     frames = keep
 scene.frame_start, scene.frame_end = frames[0], frames[-1]
 for o in (imported, bvh_smpl):
@@ -275,7 +248,7 @@ result["export"] = {}
 for label, obj in (("mixamo", targets["mixamo"]), ("ue5_a_pose", targets["ue5_a_pose"]),
                    ("smpl", smpl)):
     names = [b.name for b in obj.data.bones]
-    orig = world_heads(obj, names)
+    orig = world_points(obj, names, frames)
     for ext in (".fbx", ".glb", ".npz", ".bvh"):
         path = os.path.join(OUT, label + ext)
         status, msg = call(bpy.ops.motion.export_motion, filepath=path, armature=obj.name)
@@ -293,7 +266,7 @@ for label, obj in (("mixamo", targets["mixamo"]), ("ue5_a_pose", targets["ue5_a_
                 got = set(b.name for b in imp.data.bones)
                 common = [n for n in names if n in got]
                 info["bones_kept"] = len(common) / len(names)
-                heads = world_heads(imp, common)
+                heads = world_points(imp, common, frames)
                 ref = orig[:, [names.index(n) for n in common]]
                 # the importer may start the clip a frame earlier or later: best shift
                 errs = {}

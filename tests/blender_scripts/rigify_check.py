@@ -16,7 +16,8 @@ import time
 
 import bpy
 import numpy as np
-from bpy_common import MODULE, call, human_metarig, install, smpl_source  # this folder (bpy_common.py)
+from bpy_common import (MODULE, call, human_metarig, install, quaternion_flips,
+                        smpl_source, world_points)  # this folder (bpy_common.py)
 
 ZIP, NPZ, LONG_NPZ, OUT = sys.argv[1:5]
 result = {"blender": bpy.app.version_string}
@@ -34,7 +35,6 @@ def scene_state():
 
 result["enabled"] = install(ZIP)
 skeleton = importlib.import_module(MODULE + ".core.skeleton")
-compat = importlib.import_module(MODULE + ".addon.compat")
 JOINTS = skeleton.JOINTS
 for o in list(bpy.data.objects):
     bpy.data.objects.remove(o)
@@ -70,29 +70,7 @@ for label, kw in (("metarig_fk", {"target": "metarig", "controls": 'FK'}),
 bpy.data.objects.remove(broken)
 
 
-def world_points(obj, names, tails=False):
-    """(T, len(names), 3) evaluated world heads (or tails) over the scene frames."""
-    out = []
-    for f in frames:
-        scene.frame_set(f)
-        mw = obj.matrix_world
-        out.append([list(mw @ (obj.pose.bones[n].tail if tails else obj.pose.bones[n].head))
-                    for n in names])
-    return np.array(out)
-
-
-def flips(action, obj):
-    curves = {}
-    for fc in compat.fcurves(action, obj):
-        if fc.data_path.endswith("rotation_quaternion"):
-            vals = np.zeros(len(fc.keyframe_points) * 2)
-            fc.keyframe_points.foreach_get("co", vals)
-            curves.setdefault(fc.data_path, {})[fc.array_index] = vals[1::2]
-    q = np.array([[c[i] for i in range(4)] for c in curves.values()])   # (B, 4, T)
-    return int((np.einsum("bit,bit->bt", q[:, :, 1:], q[:, :, :-1]) < 0).sum()), len(curves)
-
-
-arrays = {"smpl": world_points(smpl, JOINTS)}
+arrays = {"smpl": world_points(smpl, JOINTS, frames)}
 result["apply"] = {}
 for label, kw in (("fk", {"controls": 'FK'}), ("def", {"controls": 'DEF'}),
                   ("auto", {}), ("fk_pinned", {"controls": 'FK', "pin_feet": True}),
@@ -108,10 +86,10 @@ for label, kw in (("fk", {"controls": 'FK'}), ("def", {"controls": 'DEF'}),
         info["mapping"], info["mode"] = mapping, action.get("motion_rigify")
         present = [j for j in JOINTS if mapping[j]]
         info["present"] = present
-        arrays[label] = world_points(rig, [mapping[j] for j in present])
+        arrays[label] = world_points(rig, [mapping[j] for j in present], frames)
         arrays[label + "_ankle_tails"] = world_points(
-            rig, [mapping[f"{s}_ankle"] for s in ("left", "right")], tails=True)
-        info["flips"], info["keyed_bones"] = flips(action, rig)
+            rig, [mapping[f"{s}_ankle"] for s in ("left", "right")], frames, tails=True)
+        info["flips"], info["keyed_bones"] = quaternion_flips(action, rig)
         scene.frame_set(frames[len(frames) // 2])
         switches = [pb for pb in rig.pose.bones if "IK_FK" in pb.keys()]
         info["switches"] = {pb.name: float(pb["IK_FK"]) for pb in switches}
