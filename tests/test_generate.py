@@ -14,7 +14,7 @@ from conftest import ROOT, bandai_files
 from core import metrics as M
 from core import quat as Q
 from core.errors import MotionError
-from core.generate import Cancelled, Request, generate
+from core.generate import Cancelled, Request, generate, pipeline
 from core.generate import postprocess as P
 from core.generate import representation as R
 from core.generate.sampler import MODEL_DIR, Model, get_model
@@ -281,9 +281,36 @@ def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monke
     generate(Request(text="a person walks", seconds=2.0, trajectory=path), model=model)
     assert rows == [2] * 10                   # a path: guided from the first step
     rows.clear()
+    edit = Request(text="waves the left hand", edit={"base": walk.slice(0, 60),
+                   "parts": ["left_arm"], "frames": (10, 50)})
+    generate(edit, model=model)
+    # an edit: first its free draft (unguided pure-noise step), then the edit itself from the
+    # draft at EDIT_DRAFT_STRENGTH, guided from its first step
+    assert rows == [1] + [2] * 9 + [2] * 10
+    rows.clear()
+    monkeypatch.setattr(pipeline, "EDIT_DRAFT_STRENGTH", 1.0)
+    generate(edit, model=model)
+    assert rows == [2] * 10                   # no draft: the edit alone, from pure noise
+
+
+def test_an_edit_starts_from_its_draft_of_the_edited_parts(monkeypatch, walk):
+    model = get_model()
+    calls = []
+    real_sample = Model.sample
+    monkeypatch.setattr(Model, "sample", lambda self, *a, **kw: (
+        calls.append((a[1], a[2], kw.get("init"), kw.get("strength"))),
+        real_sample(self, *a, **kw))[1])
     generate(Request(text="waves the left hand", edit={"base": walk.slice(0, 60),
-             "parts": ["left_arm"], "frames": (10, 50)}), model=model)
-    assert rows == [2] * 10                   # an edit too
+                     "parts": ["left_arm"], "frames": (10, 50)}), model=model)
+    (_, draft_mask, no_init, s0), (known, mask, init, s1) = calls
+    assert not draft_mask.any() and no_init is None and s0 == 1.0   # the draft: nothing known
+    assert s1 == pipeline.EDIT_DRAFT_STRENGTH
+    # the edit starts from the base where it is known, from the draft's arm where it is not
+    assert np.array_equal(init[mask], known[mask])
+    inside = ~mask[0]
+    assert inside.any() and not inside[:, ~R.part_mask(["left_arm"])].any()
+    assert np.abs(init[0][inside] - known[0][inside]).max() > 0.1
+
 
 
 def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):

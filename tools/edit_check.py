@@ -1,13 +1,15 @@
 """Regional arm edits of held-out real clips, scored on the edited frames by the evaluators.
 
     .venv/bin/python tools/edit_check.py [--model DIR] [--cache DIR] [--guidance G ...]
+        [--draft S ...]
 
 The bench has two edit tasks on one walk, classified over the whole clip; this is a wider
 held-out set for the question "is the edited arm doing what the text says?": 5 arm edits
 (wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
 another walk) made 6 s long at 30 fps, one seed per clip. Prints the part accuracy of the
 edited range alone and of the whole clip, and the seam acceleration against the base's (as
-the bench's edit columns), per guidance scale (default: the Request's).
+the bench's edit columns), per guidance scale (default: the Request's) and per draft strength
+(core.generate.pipeline.EDIT_DRAFT_STRENGTH; 1 = no draft, denoised from pure noise).
 """
 import argparse
 import sys
@@ -18,7 +20,7 @@ from core import metrics as M  # noqa: E402
 from core.bench import score_recognition  # noqa: E402
 from core.dataset import load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
-from core.generate import Request, generate  # noqa: E402
+from core.generate import Request, generate, pipeline  # noqa: E402
 from core.generate.retrieval import loop_to_length  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
@@ -63,13 +65,16 @@ def main(argv=None):
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     ap.add_argument("--guidance", type=float, nargs="+", default=[None])
+    ap.add_argument("--draft", type=float, nargs="+", default=[pipeline.EDIT_DRAFT_STRENGTH])
     args = ap.parse_args(argv)
     ev, model, clips = get_evaluator(), get_model(args.model), load(args.cache, "test")
-    for g in args.guidance:
-        inside, whole, seam = score(ev, model, clips, g)
-        print(f"{len(BASES) * len(EDITS)} edits, guidance {g or 'default'}: part accuracy on "
-              f"the edited frames {inside:.3f}, over the whole clip {whole:.3f}; seam "
-              f"acceleration {seam:.2f}x the base's")
+    for s in args.draft:
+        pipeline.EDIT_DRAFT_STRENGTH = s
+        for g in args.guidance:
+            inside, whole, seam = score(ev, model, clips, g)
+            print(f"{len(BASES) * len(EDITS)} edits, guidance {g or 'default'}, draft {s}: "
+                  f"part accuracy on the edited frames {inside:.3f}, over the whole clip "
+                  f"{whole:.3f}; seam acceleration {seam:.2f}x the base's")
 
 
 if __name__ == "__main__":

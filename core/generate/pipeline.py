@@ -3,7 +3,8 @@
 Everything the product asks of the generator is known values + a mask over frames x channels
 at the model's rate (core.generate.representation), in one ground frame:
 - a path: root x, y and heading on every frame;
-- a regional edit: every channel of the base except the edited parts' over the edited frames;
+- a regional edit: every channel of the base except the edited parts' over the edited frames,
+  sampled from a free draft of the edited parts pasted on the base (EDIT_DRAFT_STRENGTH);
 - keyframes: whole poses at some frames;
 - long motions: windows of the model's length overlapping by OVERLAP frames, each with the
   previous window's tail as known frames (re-expressed in the window's own start frame).
@@ -30,6 +31,11 @@ TRAJECTORY_GUIDANCE = 1.0
 # less often (bench path tasks, 3 seeds: 0.92 -> 0.67) and held-out edits are heard less
 # (tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
 GUIDANCE_START = 0.9
+# A regional edit starts from a draft: the edited parts generated freely (nothing known, the
+# edit's text), pasted on the base and noised to this level, then denoised with the base known
+# around them. Denoised from pure noise, the known body predicts its own arm (a walk's swing)
+# and the text is heard less (tools/edit_check.py, see BENCHMARKS.md). 1.0 = no draft.
+EDIT_DRAFT_STRENGTH = 0.7
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
@@ -56,14 +62,23 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
 
     known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out)
     seeds = [req.seed + k for k in range(req.variations)]
-    x_init = None
+    x_init, span = None, (0.05, 0.95)
     if init is not None:
         im = _interp_motion(init, np.minimum(np.arange(L) * init.fps / fps_m,
                                              init.num_frames - 1))
         x_init, _ = R.motion_to_features(im)
-        x_init = R.unframe(x_init, origin, yaw)
+        x_init = np.repeat(R.unframe(x_init, origin, yaw)[None], len(seeds), 0)
+    elif req.edit is not None and EDIT_DRAFT_STRENGTH < 1.0:
+        draft = _sample_windows(model, req, known, np.zeros_like(mask), vec, null,
+                                frame_period, seeds, progress, span=(0.05, 0.35),
+                                guide_below=GUIDANCE_START)
+        # the draft's edited channels on the base; its ground path is not the base's
+        take = ~mask
+        take[:, 0:5] = False
+        x_init = np.where(take[None], draft, known[None])
+        strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                        x_init, strength)
+                        x_init, strength, span, _guide_below(req))
     t2 = time.perf_counter()
 
     _report(progress, 0.95, "post-processing")
@@ -146,8 +161,9 @@ def _constraints(req, L, n_out, fps_m, fps_out):
 
 
 def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                    x_init=None, strength=1.0):
-    """(K, L, F) features in the constraints' ground frame, window by window."""
+                    x_init=None, strength=1.0, span=(0.05, 0.95), guide_below=1.0):
+    """(K, L, F) features in the constraints' ground frame, window by window; x_init (K, L,
+    F): where to start from (SDEdit at `strength`); progress is reported over `span`."""
     L, W = known.shape[0], model.window
     overlap = int(round(OVERLAP_SECONDS * model.fps))
     starts = [0]
@@ -173,7 +189,8 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
             frames.append((o, y))
             kn[k] = R.reframe(kn[k], o, y)
         cond = compose.window_conditioning(vec, null, frame_period, a, b)
-        span = ((5 + 90 * w / len(starts)) / 100, (5 + 90 * (w + 1) / len(starts)) / 100)
+        lo, hi = span
+        wspan = (lo + (hi - lo) * w / len(starts), lo + (hi - lo) * (w + 1) / len(starts))
         tie = None
         if req.loop and b == L:             # the last pose is the first (then close_loop)
             if a == 0:
@@ -185,12 +202,11 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                 mk[:, -1, LOOP_CHANNELS] = True
         init = None
         if x_init is not None:
-            init = np.stack([R.reframe(x_init[a:b], o, y) for o, y in frames])
+            init = np.stack([R.reframe(x_init[k, a:b], o, y) for k, (o, y) in enumerate(frames)])
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
-                          progress=progress, progress_span=span,
-                          guide_below=_guide_below(req))
+                          progress=progress, progress_span=wspan, guide_below=guide_below)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x

@@ -15,7 +15,7 @@ import time
 
 import bpy
 import numpy as np
-from mathutils import Euler, Vector
+from mathutils import Euler
 from bpy_common import MODULE, call, install  # this folder (bpy_common.py)
 
 ZIP, OUT = sys.argv[1:3]
