@@ -436,19 +436,22 @@ def sample_mask(rng, n, W):
 
 
 # ---- training ----------------------------------------------------------------------------
-def loss_fn(model, b, ab, rng_t, deriv=None):
+def loss_fn(model, b, ab, rng_t, deriv=None, bf16=False):
     """x0 MSE (known channels at 0.1, root and heading at 2x) plus a velocity MSE. deriv =
     (vel_std, acc_std) tensors: the fine-tune stage's velocity and acceleration errors in
     units of the data's own per-channel derivative spread instead, so a channel that moves
-    slowly (the root) is not free to jitter."""
+    slowly (the root) is not free to jitter. bf16: the network's forward pass under bfloat16
+    autocast (weights, optimiser and the loss stay fp32)."""
     x0, mask, valid = b["x0"], b["mask"], b["valid"]
     B = x0.shape[0]
     t = torch.from_numpy(rng_t.integers(0, len(ab), size=B))
     a = torch.from_numpy(ab.astype(np.float32))[t][:, None, None]
     noise = torch.randn(x0.shape, generator=None)
     x_t = a.sqrt() * x0 + (1 - a).sqrt() * noise
-    pred = model(x_t, x0, mask, t.float() / len(ab), valid, b["period"], b["text"],
-                 b["text_null"], b["text_period"])
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        pred = model(x_t, x0, mask, t.float() / len(ab), valid, b["period"], b["text"],
+                     b["text_null"], b["text_period"])
+    pred = pred.float()
     w = (1.0 - 0.9 * mask) * valid[..., None]
     w = w * CHANNEL_WEIGHT
     err = (pred - x0) ** 2
@@ -466,7 +469,8 @@ def loss_fn(model, b, ab, rng_t, deriv=None):
 
 CHANNEL_WEIGHT = torch.ones(R.FEATURES)
 CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
-FINETUNE_STEPS = 3000
+STEPS = 9000
+FINETUNE_STEPS = 4500
 FINETUNE_BALANCE = 0.5
 FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of their arms
 DERIV_WEIGHT = 0.05                 # fine-tune: each derivative term about the x0 term's size
@@ -492,8 +496,14 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
               if stage.train_filter or not n.startswith("smooth.")]
     opt = torch.optim.AdamW(params, lr=stage.lr, weight_decay=0.01)
     step, elapsed = 0, 0.0
+    recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
+              "balance": stage.balance, "composites": not args.no_composites}
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
+        if st.get("recipe") != recipe:
+            raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
+                             f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
+                             f"start over or --work DIR for a new folder")
         model.load_state_dict(st["model"], strict=False)   # stage 1 predates the filter
         ema.load_state_dict(st["ema"], strict=False)
         opt.load_state_dict(st["opt"])
@@ -516,7 +526,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         for g in opt.param_groups:
             g["lr"] = lr
         model.train()
-        loss = loss_fn(model, b, ab, rng, stage.deriv)
+        loss = loss_fn(model, b, ab, rng, stage.deriv, args.bf16)
         opt.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(params, 1.0)
@@ -537,7 +547,8 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
                   f" min", flush=True)
         if now - last_save > 300 or step == stop:
             torch.save({"model": model.state_dict(), "ema": ema.state_dict(),
-                        "opt": opt.state_dict(), "step": step, "elapsed": elapsed}, stage.ckpt)
+                        "opt": opt.state_dict(), "step": step, "elapsed": elapsed,
+                        "recipe": recipe}, stage.ckpt)
             last_save = now
         if step in snapshots:           # for ablations at equal steps and schedule
             torch.save({"ema": ema.state_dict(), "step": step, "elapsed": elapsed},
@@ -565,7 +576,8 @@ def train(args):
                     balance=args.finetune_balance, arm_edits=FINETUNE_ARM_EDITS)]
     params = sum(p.numel() for p in model.parameters())
     print(f"generator: {params / 1e6:.2f} M parameters, {args.steps} + {args.finetune_steps} "
-          f"steps of {args.batch} windows x {cfg['window']} frames", flush=True)
+          f"steps of {args.batch} windows x {cfg['window']} frames"
+          f"{', bfloat16 autocast' if args.bf16 else ''}", flush=True)
     done = []
     for i, stage in enumerate(stages):
         if stage.steps <= 0:
@@ -580,7 +592,7 @@ def train(args):
                 "trained": {"stages": done, "batch": args.batch,
                             "minutes": round(sum(d["minutes"] for d in done), 1),
                             "composites": not args.no_composites, "threads": args.threads,
-                            "parameters": params}})
+                            "bf16": args.bf16, "parameters": params}})
     export(ema.eval(), cfg, Path(args.out), data)
 
 
@@ -633,7 +645,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(GENERATOR_DIR))
     ap.add_argument("--work", default=str(Path(DEFAULT_CACHE) / "generator"),
                     help="prepared data and checkpoints (outside the repository)")
-    ap.add_argument("--steps", type=int, default=6000)
+    ap.add_argument("--steps", type=int, default=STEPS)
     ap.add_argument("--finetune-steps", type=int, default=FINETUNE_STEPS,
                     help="stage 2: derivative losses and the output filter (0: none)")
     ap.add_argument("--finetune-balance", type=float, default=FINETUNE_BALANCE,
@@ -641,16 +653,50 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=48)
     ap.add_argument("--lr", type=float, default=4e-4)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--fp32", dest="bf16", action="store_false",
+                    help="no bfloat16 autocast (the default where the CPU has bf16 units: "
+                         "1.8x faster steps on this machine's AMX)")
     ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
     ap.add_argument("--stop-at", type=int, default=0, help="stop early at this step (ablations)")
     ap.add_argument("--snapshots", default="1500", help="steps at which to keep EMA snapshots")
     ap.add_argument("--checkpoint", default="", help="with --export-only: this file")
     ap.add_argument("--export-only", action="store_true", help="export the checkpoint as it is")
+    ap.add_argument("--time-steps", type=int, default=0,
+                    help="only time N training steps in fp32 and in bfloat16, then stop")
     args = ap.parse_args(argv)
+    args.bf16 = args.bf16 and torch.ops.mkldnn._is_mkldnn_bf16_supported()
     if args.export_only:
         return export_checkpoint(args)
+    if args.time_steps:
+        return time_steps(args)
     train(args)
+    return 0
+
+
+def time_steps(args):
+    """Seconds per training step (median over N steps after one warm-up), fp32 and bfloat16."""
+    torch.set_num_threads(args.threads)
+    data = Data(args.cache, Path(args.work))
+    model = Denoiser(dict(CONFIG))
+    opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
+    ab = alpha_bar(CONFIG["diffusion_steps"])
+    rng = np.random.default_rng(SEED)
+    batches = [data.batch(rng, args.batch) for _ in range(args.time_steps + 1)]
+    for bf16 in (False, True):
+        if bf16 and not torch.ops.mkldnn._is_mkldnn_bf16_supported():
+            print("bfloat16: this CPU has no bf16 units")
+            continue
+        times = []
+        for b in batches:
+            t0 = time.perf_counter()
+            loss = loss_fn(model, b, ab, rng, bf16=bf16)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            times.append(time.perf_counter() - t0)
+        print(f"{'bfloat16' if bf16 else 'fp32'}: {np.median(times[1:]):.3f} s a step of "
+              f"{args.batch} windows ({args.threads} threads)", flush=True)
     return 0
 
 
