@@ -495,7 +495,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     params = [p for n, p in model.named_parameters()
               if stage.train_filter or not n.startswith("smooth.")]
     opt = torch.optim.AdamW(params, lr=stage.lr, weight_decay=0.01)
-    step, elapsed = 0, 0.0
+    step, elapsed, st = 0, 0.0, None
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
               "balance": stage.balance, "composites": not args.no_composites}
     if stage.ckpt.is_file() and not args.fresh:
@@ -548,12 +548,14 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         if now - last_save > 300 or step == stop:
             torch.save({"model": model.state_dict(), "ema": ema.state_dict(),
                         "opt": opt.state_dict(), "step": step, "elapsed": elapsed,
-                        "recipe": recipe}, stage.ckpt)
+                        "recipe": recipe, "final_loss": float(np.mean(losses[-200:]))},
+                       stage.ckpt)
             last_save = now
         if step in snapshots:           # for ablations at equal steps and schedule
             torch.save({"ema": ema.state_dict(), "step": step, "elapsed": elapsed},
                        stage.ckpt.with_name(f"{stage.ckpt.stem}-{step}.pt"))
-    final = float(np.mean(losses[-200:])) if losses else None
+    # a rerun that resumes a finished stage reports the loss its checkpoint recorded
+    final = float(np.mean(losses[-200:])) if losses else (st.get("final_loss") if st else None)
     return step, elapsed, final
 
 
