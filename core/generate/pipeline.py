@@ -26,10 +26,11 @@ OVERLAP_SECONDS = 2.0
 TRAJECTORY_GUIDANCE = 1.0
 # Free generation is guided below this noise level (t / T) only: the first, pure-noise step
 # runs unguided (guidance there extrapolates toward the text's average motion: make bench,
-# same weights, FID 450 -> 356, content 0.55 -> 0.62). Requests with known values (a path,
-# an edit, keyframes) are guided from the start: without it a path's legs read as walking
-# less often (bench path tasks, 3 seeds: 0.92 -> 0.67) and held-out edits are heard less
-# (tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
+# the ablation row "guided from the first step" against the shipped row, same weights: FID
+# 329 -> 265, style 0.73 -> 0.87). Requests with known values (a path, an edit, keyframes)
+# are guided from the start: without it a path's legs read as walking less often (previous
+# weights, bench path tasks, 3 seeds: 0.92 -> 0.67) and held-out edits were heard less
+# (previous weights, tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
 GUIDANCE_START = 0.9
 # A regional edit starts from a draft: the edited parts generated freely (nothing known, the
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
