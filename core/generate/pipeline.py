@@ -75,7 +75,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
                                 guide_below=GUIDANCE_START)
         # the draft's edited channels on the base; its ground path is not the base's
         take = ~mask
-        take[:, 0:5] = False
+        take[:, R.ROOT.start:R.HEADING.stop] = False
         x_init = np.where(take[None], draft, known[None])
         strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,

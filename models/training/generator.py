@@ -476,6 +476,21 @@ FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of 
 DERIV_WEIGHT = 0.05                 # fine-tune: each derivative term about the x0 term's size
 
 
+def optimise(model, opt, params, b, ab, rng, deriv=None, bf16=False):
+    """One optimisation step on batch b (gradients clipped to norm 1); returns the loss."""
+    loss = loss_fn(model, b, ab, rng, deriv, bf16)
+    opt.zero_grad()
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(params, 1.0)
+    opt.step()
+    return loss
+
+
+def bf16_units():
+    """Whether this CPU runs bfloat16 matmuls natively (oneDNN: AVX-512 BF16 or AMX)."""
+    return torch.ops.mkldnn._is_mkldnn_bf16_supported()
+
+
 def _lr(base, step, steps, warmup):
     return base * min(1.0, (step + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * step / steps))
 
@@ -526,11 +541,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         for g in opt.param_groups:
             g["lr"] = lr
         model.train()
-        loss = loss_fn(model, b, ab, rng, stage.deriv, args.bf16)
-        opt.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(params, 1.0)
-        opt.step()
+        loss = optimise(model, opt, params, b, ab, rng, stage.deriv, args.bf16)
         with torch.no_grad():
             decay = min(0.999, (1 + step) / (10 + step))
             for pe, pm in zip(ema.parameters(), model.parameters()):
@@ -657,7 +668,7 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--fp32", dest="bf16", action="store_false",
                     help="no bfloat16 autocast (the default where the CPU has bf16 units: "
-                         "1.8x faster steps on this machine's AMX)")
+                         "1.8x faster steps on this machine's AMX, --time-steps)")
     ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
     ap.add_argument("--stop-at", type=int, default=0, help="stop early at this step (ablations)")
@@ -667,7 +678,7 @@ def main(argv=None):
     ap.add_argument("--time-steps", type=int, default=0,
                     help="only time N training steps in fp32 and in bfloat16, then stop")
     args = ap.parse_args(argv)
-    args.bf16 = args.bf16 and torch.ops.mkldnn._is_mkldnn_bf16_supported()
+    args.bf16 = args.bf16 and bf16_units()
     if args.export_only:
         return export_checkpoint(args)
     if args.time_steps:
@@ -686,16 +697,13 @@ def time_steps(args):
     rng = np.random.default_rng(SEED)
     batches = [data.batch(rng, args.batch) for _ in range(args.time_steps + 1)]
     for bf16 in (False, True):
-        if bf16 and not torch.ops.mkldnn._is_mkldnn_bf16_supported():
+        if bf16 and not bf16_units():
             print("bfloat16: this CPU has no bf16 units")
             continue
         times = []
         for b in batches:
             t0 = time.perf_counter()
-            loss = loss_fn(model, b, ab, rng, bf16=bf16)
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
+            optimise(model, opt, list(model.parameters()), b, ab, rng, bf16=bf16)
             times.append(time.perf_counter() - t0)
         print(f"{'bfloat16' if bf16 else 'fp32'}: {np.median(times[1:]):.3f} s a step of "
               f"{args.batch} windows ({args.threads} threads)", flush=True)
