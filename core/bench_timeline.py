@@ -14,6 +14,7 @@ import numpy as np
 
 from . import metrics as M
 from .bench import SEED, _mean, trajectories
+from .dataset import TRAIN_FPS
 
 SEQUENTIAL = [
     ("a person walks forward, then waves the left hand",
@@ -141,7 +142,7 @@ def score(ev, generate, tasks_):
                        and all(np.isfinite(m.rotations).all() for m in ms) for p in preds]
         elif t["kind"] == "path-run":
             run_ctrl.append({**M.control_metrics(res, t["trajectory"]),
-                             "skate": M.skate_ratio(res)})
+                             "skate": M.skate_ratio(res, TRAIN_FPS)})
             run_rec.append(ev.classify([res])[0]["locomotion"] == "run")
     out["seq_period_acc"] = float(np.mean(seq)) if seq else None
     out["long_period_acc"] = float(np.mean(long_)) if long_ else None

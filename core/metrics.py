@@ -62,7 +62,9 @@ def skate_ratio(motion, fps=None, height=0.02, step=0.025):
     """Share of frames (at the motion's or the given rate; the bench uses 20 fps) where a toe
     within `height` m of its own lowest height over the clip moves more than `step` m on the
     ground plane since the previous frame (GMD's foot-skate ratio; height-only, so fast slides
-    count too)."""
+    count too). A Motion is resampled to the given rate first: the step is per frame."""
+    if isinstance(motion, Motion) and fps is not None and fps != motion.fps:
+        motion = motion.resample(fps)
     pos, fps = _positions(motion, fps)
     if len(pos) < 2:
         return 0.0

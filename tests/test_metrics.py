@@ -128,6 +128,13 @@ def test_skate_ratio_counts_fast_slides_the_slide_column_misses():
     assert M.skate_ratio(lifted) == 0.0
 
 
+def test_skate_ratio_is_per_frame_at_the_rate_asked_for():
+    # 0.6 m/s: 2 cm a frame at 30 fps (under the 2.5 cm step), 3 cm a frame at 20 fps (over)
+    m = sliding_motion(0.6, frames=91).resample(30.0)
+    assert M.skate_ratio(m) == 0.0
+    assert M.skate_ratio(m, 20.0) == pytest.approx(1.0)
+
+
 # ---- trajectory sampling --------------------------------------------------------------------
 def test_sample_path_constant_speed_and_headings():
     pos, head = sample_path({"points": [[0, 0, 5], [0, -2], [2, -2]]}, 9, 2.0)

@@ -1,0 +1,63 @@
+"""Foot skate on paths the bench does not have: six curves at other speeds and with other
+wordings, two seeds each, for a trained generator folder.
+
+    .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2]
+
+Prints, per path, the skate ratio at 20 fps (core.metrics.skate_ratio: a toe within 2 cm of its
+lowest height moving more than 2.5 cm a frame), the largest distance of the pelvis from the
+path, and what the evaluator reads the legs as; then the mean skate. The bench's four paths are
+eight samples: a change to the feet is checked here before it is believed (BENCHMARKS.md).
+"""
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core import metrics as M  # noqa: E402
+from core.dataset import TRAIN_FPS  # noqa: E402
+from core.evaluate import get_evaluator  # noqa: E402
+from core.generate import Request, generate  # noqa: E402
+from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
+from core.trajectory import sample_path  # noqa: E402
+
+_S = np.linspace(0, 1, 41)
+_HALF = np.clip(2 * _S - 1, 0, 1)
+PATHS = {   # name: (x, y points, seconds, text); about 0.8 to 1.6 m/s
+    "slow line": (0 * _S, -6.4 * _S, 8, "a person walks forward slowly"),
+    "fast line": (0 * _S, -9.6 * _S, 6, "a person walks forward quickly"),
+    "zigzag": (1.5 * np.abs((4 * _S) % 2 - 1), -8 * _S, 8, "a person walks"),
+    "spiral": ((0.5 + 2 * _S) * np.cos(3 * np.pi * _S), (0.5 + 2 * _S) * np.sin(3 * np.pi * _S),
+               10, "someone walks along a spiral"),
+    "figure eight": (2 * np.sin(2 * np.pi * _S), 1.5 * np.sin(4 * np.pi * _S), 10,
+                     "a man walks in a figure eight"),
+    "there and back, jogging": (1.5 * np.sin(_HALF * np.pi / 2),
+                                np.where(_S < 0.5, -10 * _S, -5 + 10 * (_S - 0.5)), 8,
+                                "a person jogs"),
+}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
+    ap.add_argument("--seeds", type=int, default=2)
+    args = ap.parse_args(argv)
+    model, ev = get_model(args.model), get_evaluator()
+    skates = []
+    for name, (x, y, seconds, text) in PATHS.items():
+        traj = {"points": np.stack([x, y], 1).round(4).tolist()}
+        ms = [generate(Request(text=text, seconds=float(seconds), seed=s, trajectory=traj),
+                       model=model)[0] for s in range(args.seeds)]
+        sk = [M.skate_ratio(m, TRAIN_FPS) for m in ms]
+        skates += sk
+        want = sample_path(traj, ms[0].num_frames, ms[0].fps)[0]
+        err = max(np.linalg.norm(m.root_translation[:, :2] - want, axis=1).max() for m in ms)
+        legs = [p["locomotion"] for p in ev.classify(ms)]
+        print(f"{name:24} skate {' '.join(f'{v:.3f}' for v in sk)}  path error {err:.4f} m  "
+              f"legs {', '.join(legs)}", flush=True)
+    print(f"mean skate {np.mean(skates):.4f} over {len(skates)} samples")
+
+
+if __name__ == "__main__":
+    main()
