@@ -469,7 +469,7 @@ def loss_fn(model, b, ab, rng_t, deriv=None, bf16=False):
 
 CHANNEL_WEIGHT = torch.ones(R.FEATURES)
 CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
-STEPS = 9000
+STEPS = 12000
 FINETUNE_STEPS = 4500
 FINETUNE_BALANCE = 0.5
 FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of their arms
