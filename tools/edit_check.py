@@ -6,7 +6,9 @@
 The bench has two edit tasks on one walk, classified over the whole clip; this is a wider
 held-out set for the question "is the edited arm doing what the text says?": 5 arm edits
 (wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
-another walk) made 6 s long at 30 fps, one seed per clip. Prints the part accuracy of the
+another walk) made 6 s long at 30 fps, one seed per clip; `--second-set`: other clips of the
+same contents, frames 45-165 and other seeds, to check on edits a setting was not chosen on.
+Prints the part accuracy of the
 edited range alone and of the whole clip, and the seam acceleration against the base's (as
 the bench's edit columns), per guidance scale (default: the Request's) and per draft strength
 (core.generate.pipeline.EDIT_DRAFT_STRENGTH; 1 = no draft, denoised from pure noise).
@@ -36,21 +38,25 @@ EDITS = [
 ]
 
 
-def bases(clips):
+SECOND = {"offset": 5, "frames": (45, 165), "seed": 10}    # --second-set
+
+
+def bases(clips, offset=0):
     out = []
     for content in BASES:
         same = [c for c in clips if c.labels["content"] == content and not c.labels["mirrored"]]
-        out.append(loop_to_length(same[len(out) % len(same)].motion.resample(30.0), 180))
+        out.append(loop_to_length(same[(len(out) + offset) % len(same)].motion.resample(30.0),
+                                  180))
     return out
 
 
-def score(ev, model, clips, guidance=None):
+def score(ev, model, clips, guidance=None, offset=0, frames=FRAMES, seed=0):
     inside, whole, tasks, seams = [], [], [], []
-    a, b = FRAMES
-    for seed, base in enumerate(bases(clips)):
+    a, b = frames
+    for k, base in enumerate(bases(clips, offset)):
         for text, parts, expect in EDITS:
             req = Request(text=text, edit={"base": base, "parts": parts, "frames": [a, b]},
-                          seed=seed, guidance=guidance)
+                          seed=seed + k, guidance=guidance)
             m = generate(req, model=model)[0]
             inside.append(m.slice(a, b))
             seams.append(M.edit_metrics(base, m, parts, [a, b])["seam_ratio"])
@@ -66,12 +72,14 @@ def main(argv=None):
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     ap.add_argument("--guidance", type=float, nargs="+", default=[None])
     ap.add_argument("--draft", type=float, nargs="+", default=[pipeline.EDIT_DRAFT_STRENGTH])
+    ap.add_argument("--second-set", action="store_true", help="the second set of edits")
     args = ap.parse_args(argv)
+    setting = SECOND if args.second_set else {}
     ev, model, clips = get_evaluator(), get_model(args.model), load(args.cache, "test")
     for s in args.draft:
         pipeline.EDIT_DRAFT_STRENGTH = s
         for g in args.guidance:
-            inside, whole, seam = score(ev, model, clips, g)
+            inside, whole, seam = score(ev, model, clips, g, **setting)
             print(f"{len(BASES) * len(EDITS)} edits, guidance {g or 'default'}, draft {s}: "
                   f"part accuracy on the edited frames {inside:.3f}, over the whole clip "
                   f"{whole:.3f}; seam acceleration {seam:.2f}x the base's")
