@@ -8,10 +8,10 @@ held-out set for the question "is the edited arm doing what the text says?": 5 a
 (wave / raise, left / right / both) of frames 30-150 of 4 test-split clips (walk, run, turn,
 another walk) made 6 s long at 30 fps, one seed per clip; `--second-set`: other clips of the
 same contents, frames 45-165 and other seeds, to check on edits a setting was not chosen on.
-Prints the part accuracy of the
-edited range alone and of the whole clip, and the seam acceleration against the base's (as
-the bench's edit columns), per guidance scale (default: the Request's) and per draft strength
-(core.generate.pipeline.EDIT_DRAFT_STRENGTH; 1 = no draft, denoised from pure noise).
+Prints the part accuracy of the edited range alone and of the whole clip, and the seam
+acceleration against the base's (as the bench's edit columns), per guidance scale (default:
+the Request's) and per draft strength (core.generate.pipeline.EDIT_DRAFT_STRENGTH; 1 = no
+draft, denoised from pure noise).
 """
 import argparse
 import sys
