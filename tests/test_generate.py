@@ -14,6 +14,7 @@ from conftest import ROOT, bandai_files
 from core import metrics as M
 from core import quat as Q
 from core.errors import MotionError
+from core.footpin import contact_runs
 from core.generate import Cancelled, Request, generate, pipeline
 from core.generate import postprocess as P
 from core.generate import representation as R
@@ -330,6 +331,31 @@ def test_root_from_feet_keeps_contact_feet_still_and_flies_on_its_own(walk):
     assert np.abs(out.root_translation[:, 0] - m.root_translation[:, 0]).max() < 0.15
     assert np.array_equal(out.rotations, drifted.rotations)
     assert np.array_equal(out.root_translation[:, 2], drifted.root_translation[:, 2])
+
+
+def test_a_lock_holds_on_while_the_toe_is_still_on_the_floor():
+    contact = np.array([1, 1, 0, 0, 0, 0, 1, 0], dtype=bool)
+    toe = np.array([0.0, 0.0, 0.01, 0.019, 0.05, 0.0, 0.0, 0.01])
+    held = P.hold_while_low(contact, toe, height=0.02)
+    # frames 2-3 follow a contact with the toe down; frame 5 is low but after a lift
+    assert held.tolist() == [True, True, True, True, False, False, True, True]
+    assert P.hold_while_low(contact, toe, height=0.0).tolist() == contact.tolist()
+
+
+def test_a_foot_sliding_on_the_floor_after_its_contact_stays_planted(walk):
+    m = walk.slice(0, 90)
+    contacts = m.foot_contacts()
+    toe = JOINT_INDEX["left_foot"]
+    runs = [(s, e) for s, e in contact_runs(contacts[:, 0] | contacts[:, 1]) if e < 80]
+    s, e = runs[0]
+    cut = contacts.copy()                    # the prediction ends 4 frames early
+    cut[e - 4:e, 0:2] = False
+    step = lambda x: np.linalg.norm(np.diff(x.positions()[:, toe, :2], axis=0), axis=-1)  # noqa
+    drift = m.copy()                         # ... and the network's foot slides meanwhile
+    drift.root_translation[e - 4:, 0] += 0.02 * np.arange(1, 4 + len(m.root_translation) - e + 1)
+    held = P.plant_feet(drift, cut)
+    free = P.plant_feet(drift, cut, hold=0)
+    assert step(held)[e - 4:e - 1].max() < 0.5 * step(free)[e - 4:e - 1].max()
 
 
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():

@@ -27,8 +27,12 @@ SMOOTH = {"root_xy": 2.0, "height": 0.5, "heading": 1.0, "pose": 0.5}
 SMOOTH_CHANNELS = {"root_xy": slice(0, 2), "height": slice(2, 3), "heading": slice(3, 5),
                    "pose": slice(5, CONTACTS.start)}
 
-LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", (0, 1)),
-        "right_leg": ("right_hip", "right_knee", "right_ankle", (2, 3))}
+LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", "left_foot", (0, 1)),
+        "right_leg": ("right_hip", "right_knee", "right_ankle", "right_foot", (2, 3))}
+# A lock lasts past its predicted contact while the toe is still this near its lowest
+# height: the network's contacts often end before the toe leaves the floor, and the released
+# foot then slid along it (tools/skate_check.py: skate frames by where they fall).
+TOE_HOLD_HEIGHT = 0.02
 
 
 def smooth_features(x, sigmas=None):
@@ -188,29 +192,43 @@ def root_from_feet(motion, contacts, sigma=1.0):
     return out
 
 
-def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3):
+def hold_while_low(contact, toe_height, height=TOE_HOLD_HEIGHT):
+    """(T,) contact runs extended forward over the frames right after them where the toe
+    (T,) is still within `height` m of its lowest height over the clip."""
+    low = toe_height < toe_height.min() + height
+    out = contact.copy()
+    for f in range(1, len(out)):
+        out[f] |= out[f - 1] and low[f]
+    return out
+
+
+def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3, hold=TOE_HOLD_HEIGHT):
     """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
-    toe, right ankle, right toe) at the run's mean position, eased in and out over `ease`
-    frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
+    toe, right ankle, right toe), each run held on while the toe stays within `hold` m of its
+    lowest (hold_while_low; 0: no hold), at the run's mean position, eased in and out over
+    `ease` frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
     out = motion.copy()
     T = motion.num_frames
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
-        hip, knee, ankle, cols = LEGS[leg]
+        hip, knee, ankle, toe, cols = LEGS[leg]
         c = contacts[:, cols[0]] | contacts[:, cols[1]]
-        target = pos[:, JOINT_INDEX[ankle]].copy()
+        if hold:
+            c = hold_while_low(c, pos[:, JOINT_INDEX[toe], 2], hold)
+        a_net = pos[:, JOINT_INDEX[ankle]]
+        target = a_net.copy()
         weight = np.zeros(T)
         for s, e in contact_runs(c, shortest=1):
             if e - s < 2:
                 continue
-            lock = pos[s:e, JOINT_INDEX[ankle]].mean(0)
+            lock = a_net[s:e].mean(0)
             lo, hi = max(0, s - ease), min(T, e + ease)
             for f in range(lo, hi):
                 w = 1.0 if s <= f < e else 1.0 - (min(abs(f - s), abs(f - (e - 1))) / (ease + 1))
                 if w > weight[f]:
                     weight[f] = w
-                    target[f] = w * lock + (1 - w) * pos[f, JOINT_INDEX[ankle]]
+                    target[f] = w * lock + (1 - w) * a_net[f]
         on = weight > 0
         if on.any():
             out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
