@@ -1,7 +1,8 @@
 """Train the part-aware masked motion generator and export it to ONNX (torch: training env only).
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
-        [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--work DIR] [--fresh]
+        [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
+        [--fresh]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -23,6 +24,8 @@ resumes from it (same seed, same batches).
 import argparse
 import json
 import math
+import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -469,8 +472,8 @@ def loss_fn(model, b, ab, rng_t, deriv=None, bf16=False):
 
 CHANNEL_WEIGHT = torch.ones(R.FEATURES)
 CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
-STEPS = 12000
-FINETUNE_STEPS = 4500
+STEPS = 16000
+FINETUNE_STEPS = 5000
 FINETUNE_BALANCE = 0.5
 FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of their arms
 DERIV_WEIGHT = 0.05                 # fine-tune: each derivative term about the x0 term's size
@@ -489,6 +492,18 @@ def optimise(model, opt, params, b, ab, rng, deriv=None, bf16=False):
 def bf16_units():
     """Whether this CPU runs bfloat16 matmuls natively (oneDNN: AVX-512 BF16 or AMX)."""
     return torch.ops.mkldnn._is_mkldnn_bf16_supported()
+
+
+def compiled(model, on):
+    """The model's forward pass compiled by torch.compile (inductor: fused CPU kernels,
+    --time-steps), or the model itself. Weights and state_dict stay the model's own."""
+    if not on:
+        return model
+    if not any(shutil.which(c) for c in (os.environ.get("CXX", ""), "g++", "clang++") if c):
+        raise SystemExit("error: torch.compile needs a C++ compiler (g++ or clang++, or $CXX); "
+                         "install one, or pass --no-compile (eager: slower, and the weights "
+                         "differ from the shipped ones in their last bits)")
+    return torch.compile(model)
 
 
 def _lr(base, step, steps, warmup):
@@ -512,7 +527,9 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     opt = torch.optim.AdamW(params, lr=stage.lr, weight_decay=0.01)
     step, elapsed, st = 0, 0.0, None
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
-              "balance": stage.balance, "composites": not args.no_composites}
+              "balance": stage.balance, "composites": not args.no_composites,
+              "compile": args.compile}
+    fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
         if st.get("recipe") != recipe:
@@ -541,7 +558,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         for g in opt.param_groups:
             g["lr"] = lr
         model.train()
-        loss = optimise(model, opt, params, b, ab, rng, stage.deriv, args.bf16)
+        loss = optimise(fwd, opt, params, b, ab, rng, stage.deriv, args.bf16)
         with torch.no_grad():
             decay = min(0.999, (1 + step) / (10 + step))
             for pe, pm in zip(ema.parameters(), model.parameters()):
@@ -669,6 +686,9 @@ def main(argv=None):
     ap.add_argument("--fp32", dest="bf16", action="store_false",
                     help="no bfloat16 autocast (the default where the CPU has bf16 units: "
                          "1.8x faster steps on this machine's AMX, --time-steps)")
+    ap.add_argument("--no-compile", dest="compile", action="store_false",
+                    help="eager forward pass (torch.compile is the default: faster steps "
+                         "after a minute of compiling a stage, --time-steps)")
     ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
     ap.add_argument("--stop-at", type=int, default=0, help="stop early at this step (ablations)")
@@ -676,7 +696,8 @@ def main(argv=None):
     ap.add_argument("--checkpoint", default="", help="with --export-only: this file")
     ap.add_argument("--export-only", action="store_true", help="export the checkpoint as it is")
     ap.add_argument("--time-steps", type=int, default=0,
-                    help="only time N training steps in fp32 and in bfloat16, then stop")
+                    help="only time N training steps in fp32, bfloat16 and bfloat16 compiled, "
+                         "then stop")
     args = ap.parse_args(argv)
     args.bf16 = args.bf16 and bf16_units()
     if args.export_only:
@@ -688,25 +709,29 @@ def main(argv=None):
 
 
 def time_steps(args):
-    """Seconds per training step (median over N steps after one warm-up), fp32 and bfloat16."""
+    """Seconds per training step (median over N steps after two warm-ups): fp32, bfloat16,
+    and bfloat16 with the forward pass compiled (the first compiled step also compiles)."""
     torch.set_num_threads(args.threads)
     data = Data(args.cache, Path(args.work))
-    model = Denoiser(dict(CONFIG))
-    opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
     ab = alpha_bar(CONFIG["diffusion_steps"])
     rng = np.random.default_rng(SEED)
-    batches = [data.batch(rng, args.batch) for _ in range(args.time_steps + 1)]
-    for bf16 in (False, True):
+    batches = [data.batch(rng, args.batch) for _ in range(args.time_steps + 2)]
+    for name, bf16, comp in (("fp32", False, False), ("bfloat16", True, False),
+                             ("bfloat16 + torch.compile", True, True)):
         if bf16 and not bf16_units():
-            print("bfloat16: this CPU has no bf16 units")
+            print(f"{name}: this CPU has no bf16 units")
             continue
+        torch.manual_seed(SEED)
+        model = Denoiser(dict(CONFIG))
+        opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
+        fwd = compiled(model, comp)
         times = []
         for b in batches:
             t0 = time.perf_counter()
-            optimise(model, opt, list(model.parameters()), b, ab, rng, bf16=bf16)
+            optimise(fwd, opt, list(model.parameters()), b, ab, rng, bf16=bf16)
             times.append(time.perf_counter() - t0)
-        print(f"{'bfloat16' if bf16 else 'fp32'}: {np.median(times[1:]):.3f} s a step of "
-              f"{args.batch} windows ({args.threads} threads)", flush=True)
+        print(f"{name}: {np.median(times[2:]):.3f} s a step of {args.batch} windows "
+              f"({args.threads} threads; first step {times[0]:.1f} s)", flush=True)
     return 0
 
 
