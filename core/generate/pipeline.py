@@ -36,7 +36,9 @@ GUIDANCE_START = 0.9
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
 # around them. Denoised from pure noise, the known body predicts its own arm (a walk's swing)
 # and the text is heard less (tools/edit_check.py, see BENCHMARKS.md). 1.0 = no draft.
-EDIT_DRAFT_STRENGTH = 0.4
+# 0.25 rather than 0.4: held-out edits on the edited frames, set 1 / set 2, 0.792 / 0.833
+# against 0.750 / 0.833 (shipped weights), 0.833 / 0.667 against 0.792 / 0.667 (previous).
+EDIT_DRAFT_STRENGTH = 0.25
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
