@@ -58,20 +58,25 @@ def foot_sliding(motion, fps=None, contacts=None, height=0.05, speed=0.35):
     return float(100.0 * v[both].mean()) if np.any(both) else 0.0
 
 
-def skate_ratio(motion, fps=None, height=0.02, step=0.025):
-    """Share of frames (at the motion's or the given rate; the bench uses 20 fps) where a toe
-    within `height` m of its own lowest height over the clip moves more than `step` m on the
-    ground plane since the previous frame (GMD's foot-skate ratio; height-only, so fast slides
-    count too). A Motion is resampled to the given rate first: the step is per frame."""
+def skate_steps(motion, fps=None, height=0.02, step=0.025):
+    """(T-1, 2) per left / right toe: the frame steps (at the motion's or the given rate) where
+    the toe, within `height` m of its own lowest height over the clip on both frames, moves
+    more than `step` m on the ground plane. A Motion is resampled to the given rate first:
+    the step is per frame."""
     if isinstance(motion, Motion) and fps is not None and fps != motion.fps:
         motion = motion.resample(fps)
     pos, fps = _positions(motion, fps)
-    if len(pos) < 2:
-        return 0.0
     toes = pos[:, list(TOES)]
     low = toes[..., 2] < toes[..., 2].min(axis=0) + height
     moved = np.linalg.norm(np.diff(toes[..., :2], axis=0), axis=-1) > step
-    return float(np.mean(np.any(low[1:] & low[:-1] & moved, axis=-1)))
+    return low[1:] & low[:-1] & moved
+
+
+def skate_ratio(motion, fps=None, height=0.02, step=0.025):
+    """Share of frame steps (at the motion's or the given rate; the bench uses 20 fps) where a
+    toe skates (skate_steps; GMD's foot-skate ratio; height-only, so fast slides count too)."""
+    skating = skate_steps(motion, fps, height, step)
+    return float(np.mean(np.any(skating, axis=-1))) if len(skating) else 0.0
 
 
 def _lowest(pos):

@@ -24,18 +24,14 @@ from core.generate.adapters import task_request  # noqa: E402
 from core.generate.pipeline import generate  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
-from core.skeleton import TOES  # noqa: E402
 
 NEAR = 3    # frames at 20 fps
 
 
 def where(motion, contacts):
     """Counts of skating toe steps (at 20 fps) by where they fall: in, after, before, else."""
-    m = motion.resample(TRAIN_FPS)
-    toes = m.positions()[:, list(TOES)]
-    low = toes[..., 2] < toes[..., 2].min(0) + 0.02
-    skate = low[1:] & low[:-1] & (np.linalg.norm(np.diff(toes[..., :2], axis=0), axis=-1) > 0.025)
-    idx = np.minimum(np.round(np.arange(m.num_frames) * motion.fps / TRAIN_FPS).astype(int),
+    skate = M.skate_steps(motion, TRAIN_FPS)
+    idx = np.minimum(np.round(np.arange(len(skate) + 1) * motion.fps / TRAIN_FPS).astype(int),
                      len(contacts) - 1)
     counts = np.zeros(4)
     for j, cols in enumerate(((0, 1), (2, 3))):
