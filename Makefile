@@ -50,16 +50,16 @@ dataset: setup
 evaluators: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.evaluators --cache $(CACHE)
 
-# The shipped generator (models/generator): about 75 min on 2 cores, progress and ETA on the
+# The shipped generator (models/generator): about 100 min on 2 cores, progress and ETA on the
 # terminal; rerun to resume from its checkpoint (in $(CACHE)/generator, outside the repository).
 train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
-# its draft preset, the retrieval-initialised variant, 4 and 20 steps, and two ablations of the
+# its draft preset of 4 steps, the retrieval-initialised variant, 10 steps, and two ablations of the
 # sampling: guidance on the pure-noise step, the network's own ground path); writes
 # BENCHMARKS.md + JSON.
-GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps4 diffusion_steps20 \
+GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps10 \
 	diffusion_guided_from_start diffusion_network_path
 bench: dataset
 	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))

@@ -1,8 +1,9 @@
 """The shipped generator as bench generators (`python -m core bench --generator MODULE:FN`).
 
-    diffusion            the product: DDIM from noise, the request's preset (10 steps)
+    diffusion            the product: DDIM from noise, the request's quality preset
     diffusion_draft      the draft preset (fewer steps, for speed)
-    diffusion_steps4/20  the same network with 4 or 20 sampler steps (ablation)
+    diffusion_steps4/10/20
+                         the same network with 4, 10 or 20 sampler steps (ablation)
     retrieval_init       SDEdit: start from the retrieval baseline's clip, noise level 0.6
     diffusion_guided_from_start, diffusion_network_path
                          ablations of this session's sampling: guidance on the pure-noise step
@@ -47,11 +48,15 @@ def diffusion(task, seed=0):
 
 
 diffusion.cli = True            # the bench also times `python -m core generate` for it
-diffusion.name = "generator (shipped: 10 steps)"
+diffusion.name = f"generator (shipped: {PRESETS['quality']['steps']} steps)"
 
 
 def diffusion_steps4(task, seed=0):
     return _run(task, seed, steps=4)
+
+
+def diffusion_steps10(task, seed=0):
+    return _run(task, seed, steps=10)
 
 
 def diffusion_steps20(task, seed=0):
@@ -63,6 +68,7 @@ def diffusion_draft(task, seed=0):
 
 
 diffusion_steps4.name = "generator, 4 steps"
+diffusion_steps10.name = "generator, 10 steps"
 diffusion_steps20.name = "generator, 20 steps"
 diffusion_draft.name = f"generator, draft preset ({PRESETS['draft']['steps']} steps)"
 

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..errors import MotionError
 from ..skeleton import PARTS
+from .request import PRESETS
 
 
 def cli_arguments(parser):
@@ -30,7 +31,8 @@ def cli_arguments(parser):
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--variations", type=int, default=1, help="how many motions (default 1)")
     parser.add_argument("--preset", default="quality", choices=("quality", "draft"),
-                        help="quality: 10 steps; draft: 4 steps (faster)")
+                        help=f"quality: {PRESETS['quality']['steps']} steps; draft: "
+                             f"{PRESETS['draft']['steps']} steps (faster)")
     parser.add_argument("--guidance", type=float, default=None, help="text guidance scale")
     parser.add_argument("--steps", type=int, default=None, help="sampler steps")
     parser.add_argument("--trajectory", default=None, metavar="PATH.json",

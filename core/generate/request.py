@@ -20,7 +20,7 @@ from ..text.tokens import strip_control
 from ..trajectory import parse_trajectory
 
 MAX_SECONDS = 60.0
-PRESETS = {"draft": {"steps": 3, "guidance": 2.5}, "quality": {"steps": 10, "guidance": 2.5}}
+PRESETS = {"draft": {"steps": 4, "guidance": 2.5}, "quality": {"steps": 20, "guidance": 2.5}}
 MAX_STEPS = 100
 MAX_GUIDANCE = 10.0
 MAX_VARIATIONS = 16

@@ -54,11 +54,11 @@ CONFIG = {
     "fps": TRAIN_FPS,
     "features": R.FEATURES,
     "window": 160,                   # frames (8 s at 20 fps) the model was trained on
-    "downsample": 2,                 # frames per token
+    "downsample": 4,                 # frames per token (2 until the sixth session)
     "width": 256, "layers": 4, "heads": 4, "ff": 768,
     "text_dim": 384, "slots": list(SLOTS),
     "diffusion_steps": 1000,
-    "out_conv": 5,                   # frames of the output's learned temporal filter
+    "out_conv": 9,                   # frames of the output's learned temporal filter
     "smooth": dict(SMOOTH),          # the sampler's post-filter this model was measured with
 }
 CAPTIONS_PER_CLIP = 6
@@ -472,8 +472,8 @@ def loss_fn(model, b, ab, rng_t, deriv=None, bf16=False):
 
 CHANNEL_WEIGHT = torch.ones(R.FEATURES)
 CHANNEL_WEIGHT[0:5] = 2.0           # root and heading (GMD: extra weight on the root)
-STEPS = 16000
-FINETUNE_STEPS = 5000
+STEPS = 24000
+FINETUNE_STEPS = 6000
 FINETUNE_BALANCE = 0.5
 FINETUNE_ARM_EDITS = 0.5            # share of composites trained as an edit of their arms
 DERIV_WEIGHT = 0.05                 # fine-tune: each derivative term about the x0 term's size
@@ -506,6 +506,11 @@ def compiled(model, on):
     return torch.compile(model)
 
 
+def network_config(args):
+    """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv)."""
+    return dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
+
+
 def _lr(base, step, steps, warmup):
     return base * min(1.0, (step + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * step / steps))
 
@@ -528,16 +533,22 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     step, elapsed, st = 0, 0.0, None
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
               "balance": stage.balance, "composites": not args.no_composites,
-              "compile": args.compile}
+              "compile": args.compile, "downsample": args.downsample}
     fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
-        if st.get("recipe") != recipe:
+        saved = {"downsample": 2, **(st.get("recipe") or {})}   # recorded since 2 was fixed
+        if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
                              f"start over or --work DIR for a new folder")
-        model.load_state_dict(st["model"], strict=False)   # stage 1 predates the filter
-        ema.load_state_dict(st["ema"], strict=False)
+        try:
+            model.load_state_dict(st["model"], strict=False)   # stage 1 predates the filter
+            ema.load_state_dict(st["ema"], strict=False)
+        except RuntimeError as e:       # another --out-conv: the same recipe, other shapes
+            raise SystemExit(f"error: {stage.ckpt} holds a network of other shapes "
+                             f"({str(e).splitlines()[-1].strip()}); pass --fresh to start "
+                             f"over or --work DIR for a new folder") from None
         opt.load_state_dict(st["opt"])
         step, elapsed = st["step"], st["elapsed"]
         print(f"{stage.name}: resumed from {stage.ckpt} at step {step}", flush=True)
@@ -593,7 +604,7 @@ def train(args):
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     data = Data(args.cache, work)
-    cfg = dict(CONFIG)
+    cfg = network_config(args)
     model = Denoiser(cfg)
     ema = Denoiser(cfg)
     ema.load_state_dict(model.state_dict())
@@ -681,6 +692,10 @@ def main(argv=None):
     ap.add_argument("--finetune-balance", type=float, default=FINETUNE_BALANCE,
                     help="stage 2: clip weight count(content) ** -B (0: uniform over clips)")
     ap.add_argument("--batch", type=int, default=48)
+    ap.add_argument("--downsample", type=int, default=CONFIG["downsample"],
+                    help="frames per token (the window's length must divide by it)")
+    ap.add_argument("--out-conv", type=int, default=CONFIG["out_conv"],
+                    help="frames of the output's learned filter (odd; 0: none)")
     ap.add_argument("--lr", type=float, default=4e-4)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--fp32", dest="bf16", action="store_false",
@@ -700,6 +715,11 @@ def main(argv=None):
                          "then stop")
     args = ap.parse_args(argv)
     args.bf16 = args.bf16 and bf16_units()
+    if args.downsample < 1 or CONFIG["window"] % args.downsample:
+        ap.error(f"--downsample {args.downsample}: must divide the window of "
+                 f"{CONFIG['window']} frames")
+    if args.out_conv < 0 or (args.out_conv and args.out_conv % 2 == 0):
+        ap.error(f"--out-conv {args.out_conv}: must be 0 or odd")
     if args.export_only:
         return export_checkpoint(args)
     if args.time_steps:
@@ -722,7 +742,7 @@ def time_steps(args):
             print(f"{name}: this CPU has no bf16 units")
             continue
         torch.manual_seed(SEED)
-        model = Denoiser(dict(CONFIG))
+        model = Denoiser(network_config(args))
         opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
         fwd = compiled(model, comp)
         times = []
@@ -741,7 +761,7 @@ def export_checkpoint(args):
     ckpt = args.checkpoint or work / ("checkpoint" + ("-nocomp" if args.no_composites else "")
                                       + ".pt")
     st = torch.load(ckpt, weights_only=False)
-    cfg = dict(CONFIG)
+    cfg = network_config(args)
     ema = Denoiser(cfg)
     ema.load_state_dict(st["ema"], strict=False)        # a stage-1 file has no filter
     cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
