@@ -154,6 +154,41 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
         assert sign * (h[-1] - h[0]) > np.radians(60)     # was a right turn half the time
 
 
+def test_part_texts_alone_are_said_as_one_sentence_and_decomposed():
+    from core.generate import compose
+
+    def plan(**kw):
+        (p,) = compose.plan(Request(**kw).validated()[0])
+        return p
+    p = plan(parts={"right_arm": "waves the right hand", "left_leg": "walks forward",
+                    "right_leg": "walks forward", "trajectory": "moves forward"})
+    assert p["text"] == "a person walks forward and waves the right hand"
+    assert p["parts"]["left_arm"] == "swings naturally"      # the walk's, not the idle text
+    assert p["parts"]["right_arm"] == "waves the right hand"
+    # a trajectory is said only when no leg says where the body goes
+    p = plan(parts={"right_arm": "waves the right hand", "trajectory": "moves forward"},
+             style="tired")
+    assert p["text"] == "a tired person waves the right hand and moves forward"
+    # only idle texts given: no sentence, the given texts kept
+    p = plan(parts={"left_arm": "hangs relaxed at the side"})
+    assert p["text"] is None and p["parts"]["right_arm"] == "hangs relaxed at the side"
+
+
+@pytest.mark.parametrize("left, right, both", [
+    ("raises the left hand", "raises the right hand", "raises both hands"),
+    ("lifts the left arm up", "lifts the right arm up", "lifts both arms up"),
+    ("kicks with the left foot", "kicks with the right foot", "kicks with both feet")])
+def test_two_sides_told_the_same_action_are_said_as_both(left, right, both):
+    from core.generate import compose
+    limb = "leg" if "foot" in left else "arm"
+    out = compose.both_sides({f"left_{limb}": left, f"right_{limb}": right, "head": "nods"})
+    assert out == {f"left_{limb}": both, f"right_{limb}": both, "head": "nods"}
+    # different actions, or one side only, stay as given
+    mixed = {"left_arm": "raises the left hand", "right_arm": "waves the right hand"}
+    assert compose.both_sides(mixed) == mixed
+    assert compose.both_sides({"left_arm": left}) == {"left_arm": left}
+
+
 def test_a_said_turn_keeps_the_style_as_an_adjective():
     from core.generate import compose
     (p,) = compose.plan(Request(text="a person walks forward and turns left tiredly").validated()[0])
@@ -386,6 +421,11 @@ def test_walk_moves_forward_and_standing_does_not():
     assert d(walk) > 2.0 and d(stand) < 1.0
     # forward = the way the character faces (-Y at the start)
     assert walk.root_translation[-1, 1] < walk.root_translation[0, 1] - 2.0
+    # part texts alone: the legs' walk is heard beside a waving arm (it stood still when the
+    # other arm was given the idle text rather than the walk's swing)
+    parts = {"left_leg": "walks forward", "right_leg": "walks forward",
+             "trajectory": "moves forward", "left_arm": "waves the left hand"}
+    assert all(d(gen(parts=parts, seconds=4.0, seed=s)[0]) > 2.0 for s in (0, 1))
 
 
 def test_a_turn_walks_where_the_body_faces():

@@ -1,10 +1,12 @@
 """Part-only requests (no global text) scored by the evaluators, at several guidance scales.
 
-    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR]
+    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR] [--second-set]
 
 A held-out set written for the question "does a higher guidance help requests that carry
 only part texts?" (the bench's per-part row has two tasks); 10 requests x 3 seeds, 6 s each.
-Prints the part accuracy per scale and per evaluator head.
+Prints the part accuracy per scale and per evaluator head. --second-set: ten other requests in
+other words, written before the seventh session's composition change was scored on them (the
+first set had been looked at while making it).
 """
 import argparse
 import sys
@@ -37,21 +39,42 @@ CASES = [
      {"left_arm": "raise", "right_arm": "idle", "locomotion": "stand"}),
 ]
 
+SECOND = [
+    ({"right_arm": "lifts the right arm up high"}, {"right_arm": "raise", "left_arm": "idle"}),
+    ({"left_arm": "waves hello with the left hand", "left_leg": "strolls forward",
+      "right_leg": "strolls forward"}, {"locomotion": "walk", "left_arm": "wave"}),
+    ({"left_leg": "jogs forward", "right_leg": "jogs forward"}, {"locomotion": "run"}),
+    ({"left_arm": "lifts the left arm", "right_arm": "lifts the right arm"},
+     {"left_arm": "raise", "right_arm": "raise"}),
+    ({"right_arm": "waves the right hand", "trajectory": "moves forward"},
+     {"right_arm": "wave", "locomotion": "walk"}),
+    ({"torso": "leans forward in a bow"}, {"torso": "bow"}),
+    ({"left_leg": "walks backward", "right_leg": "walks backward", "trajectory": "moves backward"},
+     {"locomotion": "backwards"}),
+    ({"right_arm": "waves the right hand", "left_arm": "raises the left hand"},
+     {"left_arm": "raise", "right_arm": "wave"}),
+    ({"left_leg": "runs forward", "right_leg": "runs forward", "left_arm": "waves the left hand"},
+     {"locomotion": "run", "left_arm": "wave"}),
+    ({"head": "nods", "right_arm": "raises the right hand", "left_leg": "stands still",
+      "right_leg": "stands still"}, {"right_arm": "raise", "locomotion": "stand"}),
+]
+
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--guidance", type=float, nargs="+", default=[2.5, 4.0])
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
+    ap.add_argument("--second-set", action="store_true", help="the second held-out set")
     args = ap.parse_args(argv)
     ev = get_evaluator()
     model = get_model(args.model)
     for g in args.guidance:
-        print(g, score(ev, g, model))
+        print(g, score(ev, g, model, SECOND if args.second_set else CASES))
 
 
-def score(ev, g, model=None):
+def score(ev, g, model=None, cases=CASES):
     motions, tasks = [], []
-    for parts, expect in CASES:
+    for parts, expect in cases:
         for seed in (0, 1, 2):
             motions.append(generate(Request(parts=parts, seconds=6.0, seed=seed, guidance=g),
                                     model=model)[0])

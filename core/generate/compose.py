@@ -31,21 +31,64 @@ def plan(request):
 
 
 def _plan(request):
-    if request.text:
-        from ..text.decompose import decompose
-        d = decompose(request.text, style=request.style)
-        periods = _as_trained(d["periods"])
-        style = d.get("style")
-        out = []
-        for p in periods:
-            own = len(periods) == 1 and not p.get("said")      # the user's own sentence
-            glob = request.text if own else _styled(p["text"], style)
-            parts = {k: request.parts.get(k, p["parts"][k]) for k in PARTS}
-            out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
-        return out
-    parts = {k: request.parts.get(k, V.IDLE[k]) for k in PARTS}
-    glob = _styled("", request.style) or None
-    return [{"text": glob, "parts": parts, "weight": 1.0}]
+    from ..text.decompose import decompose
+    given = both_sides(request.parts)
+    text = request.text or parts_sentence(given, request.style)
+    if not text:                                    # only idle parts given
+        parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
+        return [{"text": _styled("", request.style) or None, "parts": parts, "weight": 1.0}]
+    d = decompose(text, style=request.style)
+    periods = _as_trained(d["periods"])
+    style = d.get("style")
+    out = []
+    for p in periods:
+        own = len(periods) == 1 and not p.get("said")      # the whole sentence
+        glob = text if own else _styled(p["text"], style)
+        parts = {k: given.get(k, p["parts"][k]) for k in PARTS}
+        out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
+    return out
+
+
+def both_sides(parts):
+    """Part texts with two sides told the same action ("raises the left hand", "raises the
+    right hand") said as the data says it, "raises both hands" on both: its clips of both
+    hands carry that text, and no clip gives one action a text per side (held-out part-only
+    requests: both hands raised this way were read as idle, BENCHMARKS.md)."""
+    out = dict(parts)
+    for limb in ("arm", "leg"):
+        left, right = out.get(f"left_{limb}"), out.get(f"right_{limb}")
+        for noun in V.SIDED_NOUNS:
+            a, b = V.side_noun("left", noun), V.side_noun("right", noun)
+            if left and right and a in left and left.replace(a, b) == right:
+                out[f"left_{limb}"] = out[f"right_{limb}"] = left.replace(
+                    a, V.side_noun("both", noun))
+                break
+    return out
+
+
+# The order a sentence names the parts in, legs first as the data's composite captions do
+# ("a person walks forward and waves the right hand"); the trajectory only when no leg moves.
+SENTENCE_ORDER = ("left_leg", "right_leg", "torso", "head", "left_arm", "right_arm")
+
+
+def parts_sentence(parts, style=None):
+    """The sentence of a request that gives part texts only: its parts' phrases that do
+    something, joined as one caption ("a person walks forward and waves the left hand"), or
+    None when every given part is idle. It is decomposed like a typed text, so the parts left
+    unsaid get what the data's clips of that sentence do (a walk's other arm swings; with the
+    idle texts instead, a walk with one arm waving stood still: held-out part-only requests,
+    BENCHMARKS.md)."""
+    moving = {k: t for k, t in parts.items() if t and t != V.IDLE[k]}
+    if "left_leg" in moving or "right_leg" in moving:
+        moving.pop("trajectory", None)          # the legs' phrase says where it goes
+    phrases = []
+    for k in SENTENCE_ORDER + ("trajectory",):
+        if k in moving and moving[k] not in phrases:
+            phrases.append(moving[k])
+    if not phrases:
+        return None
+    verbs = phrases[0] if len(phrases) == 1 else ", ".join(phrases[:-1]) + " and " + phrases[-1]
+    return f"{_styled('', style) or 'a person'} {verbs}"
 
 
 # A turn on its own ("walks forward and turns left": its second period) has no clip in the

@@ -61,6 +61,7 @@ IDLE = {
 
 # A part's text for each side when a sided noun is rendered.
 _NOUN_PLURAL = {"hand": "hands", "arm": "arms", "leg": "legs", "foot": "feet", "fist": "fists"}
+SIDED_NOUNS = tuple(_NOUN_PLURAL)
 
 ACTIONS = {
     # locomotion: legs + trajectory, arms swing unless something else drives them
