@@ -124,6 +124,17 @@ def test_same_request_same_bits_and_variations_differ():
     assert np.array_equal(single.rotations, a[1].rotations)       # variation k = seed + k
 
 
+@pytest.mark.parametrize("solver", ["dpm2m", "eta1"])
+def test_the_solver_ablations_are_deterministic_and_sample_otherwise(monkeypatch, solver):
+    from core.generate import sampler
+    ddim = gen(text="a person walks forward", seconds=3.0, seed=1)[0]
+    monkeypatch.setattr(sampler, "SOLVER", solver)
+    a, b = (gen(text="a person walks forward", seconds=3.0, seed=1)[0] for _ in range(2))
+    assert np.array_equal(a.rotations, b.rotations)
+    assert not np.allclose(a.rotations, ddim.rotations, atol=1e-3)
+    assert np.linalg.norm(a.root_translation[-1, :2] - a.root_translation[0, :2]) > 1.0
+
+
 def test_length_rate_and_meta():
     m = gen(text="a tired man walks forward, then waves", seconds=2.5, fps=24)[0]
     assert m.num_frames == 60 and m.fps == 24

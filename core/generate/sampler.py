@@ -27,6 +27,7 @@ REBUILD = "make train"
 # Two threads: the sampler is the product's hot loop. The ONNX CPU kernels split work by
 # output rows, so results stay bit-identical run to run at a fixed thread count.
 THREADS = 2
+SOLVER = "ddim"
 
 
 class Cancelled(Exception):
@@ -75,7 +76,7 @@ class Model:
 
     def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
                strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None,
-               guide_below=1.0):
+               guide_below=1.0, solver=None):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
         guidance: one scale, or one per channel (F,). known (K, L, F) or (L, F) raw values
@@ -84,7 +85,8 @@ class Model:
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
         whatever src becomes (a loop: the last pose is the first), updated every step.
         guide_below: guidance only on steps at noise t / T <= this; the others run the
-        conditional rows alone."""
+        conditional rows alone. solver: "ddim" or "dpm2m" (SOLVER when None)."""
+        solver = solver or SOLVER
         K = len(seeds)
         known = np.broadcast_to(known, (K,) + known.shape[-2:])
         mask = np.broadcast_to(mask, (K,) + mask.shape[-2:])
@@ -114,8 +116,8 @@ class Model:
         ab = self.alpha_bar
         T = len(ab)
         times = ddim_times(T, steps, strength)
-        noise = np.stack([np.random.default_rng(int(s)).standard_normal((Lp, R.FEATURES))
-                          for s in seeds]).astype(np.float32)
+        rngs = [np.random.default_rng(int(s)) for s in seeds]
+        noise = np.stack([r.standard_normal((Lp, R.FEATURES)) for r in rngs]).astype(np.float32)
         if init is not None:
             x0 = np.zeros((K, Lp, R.FEATURES), np.float32)
             x0[:, :L] = (np.broadcast_to(init, (K, L, R.FEATURES)) - self.mean) / self.std
@@ -124,6 +126,7 @@ class Model:
         else:
             x = noise
         x = x.astype(np.float32)
+        prev = None
         lo, hi = progress_span
         for i, t in enumerate(times):
             if guided and t / T <= guide_below:
@@ -140,14 +143,33 @@ class Model:
                 feeds["known"], feeds["mask"] = twice(kn), twice(m)
             x0 = np.where(m > 0, kn, x0)
             if i + 1 < len(times):
-                a, a_next = ab[t], ab[times[i + 1]]
-                eps = (x - np.sqrt(a) * x0) / np.sqrt(1 - a)
-                x = (np.sqrt(a_next) * x0 + np.sqrt(1 - a_next) * eps).astype(np.float32)
+                x, prev = _step(solver, x, x0, prev, ab, times, i, rngs), x0
             if progress is not None:
                 frac = hi if i + 1 == len(times) else lo + (hi - lo) * (i + 1) / len(times)
                 if progress(frac, f"sampling step {i + 1}/{len(times)}") is False:
                     raise Cancelled("generation cancelled")
         return (x0[:, :L] * self.std + self.mean).astype(np.float64)
+
+
+def _step(solver, x, x0, prev, ab, times, i, rngs=None):
+    """x at times[i + 1] from x at times[i] and the clean predictions there (x0) and at the
+    step before (prev). ddim: deterministic DDIM. dpm2m: DPM-Solver++(2M), second order in
+    log-SNR from the last two predictions (Lu et al. 2022), first order on its first step."""
+    t, t1 = times[i], times[i + 1]
+    d = x0
+    if solver == "dpm2m" and prev is not None:
+        lam = lambda k: 0.5 * np.log(ab[k] / (1 - ab[k]))  # noqa: E731  (log alpha / sigma)
+        r = (lam(t) - lam(times[i - 1])) / (lam(t1) - lam(t))
+        d = (1 + 1 / (2 * r)) * x0 - 1 / (2 * r) * prev
+    # DDIM's update with d for x0 (the 2M update is the same form: Lu et al., eq. 2M)
+    eps = (x - np.sqrt(ab[t]) * d) / np.sqrt(1 - ab[t])
+    if solver.startswith("eta"):            # DDIM with fresh noise (eta = 1: DDPM-like)
+        eta = float(solver[3:] or 1.0)
+        sig = eta * np.sqrt((1 - ab[t1]) / (1 - ab[t]) * (1 - ab[t] / ab[t1]))
+        z = np.stack([r.standard_normal(x.shape[1:]) for r in rngs])
+        return (np.sqrt(ab[t1]) * d + np.sqrt(np.maximum(1 - ab[t1] - sig ** 2, 0)) * eps
+                + sig * z).astype(np.float32)
+    return (np.sqrt(ab[t1]) * d + np.sqrt(1 - ab[t1]) * eps).astype(np.float32)
 
 
 _lock = threading.Lock()
