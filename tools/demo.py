@@ -14,6 +14,7 @@ in), a contact sheet PNG and a .blend in --out/NAME/; --out/index.html (the gall
                 frames 40-130; everything else is the clip's, bit for bit
     left-hand   "a person raises the left hand": the character's left is blue, right orange
     tired       "a tired man walks forward slowly", the legs told apart from the arms
+    parts-only  part texts and no sentence: the legs walk forward, the left arm waves
 A second run skips what is done (--force redoes). Exit status as the batch's.
 """
 import argparse
@@ -38,6 +39,9 @@ JOBS = [
     {"name": "left-hand", "prompt": "a person raises the left hand", "seconds": 4},
     {"name": "tired", "prompt": "a tired man walks forward slowly",
      "parts": {"left_arm": "swings the left arm a little"}, "seed": 2},
+    {"name": "parts-only", "prompt": "", "seconds": 6,
+     "parts": {"left_leg": "walks forward", "right_leg": "walks forward",
+               "left_arm": "waves the left hand"}},
 ]
 
 
