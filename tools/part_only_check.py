@@ -1,12 +1,15 @@
 """Part-only requests (no global text) scored by the evaluators, at several guidance scales.
 
-    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR] [--second-set]
+    .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR]
+        [--second-set | --mixed-arms] [--seeds 3]
 
 A held-out set written for the question "does a higher guidance help requests that carry
 only part texts?" (the bench's per-part row has two tasks); 10 requests x 3 seeds, 6 s each.
 Prints the part accuracy per scale and per evaluator head. --second-set: ten other requests in
 other words, written before the seventh session's composition change was scored on them (the
-first set had been looked at while making it).
+first set had been looked at while making it). --mixed-arms: five requests no training sample
+shows (two arms told different actions, with and without a walk; a walk or run with one arm
+told to hang), for the composites of `--arm-mix`.
 """
 import argparse
 import sys
@@ -59,23 +62,43 @@ SECOND = [
       "right_leg": "stands still"}, {"right_arm": "raise", "locomotion": "stand"}),
 ]
 
+MIXED = [
+    ({"left_arm": "waves the left hand", "right_arm": "raises the right hand"},
+     {"left_arm": "wave", "right_arm": "raise"}),
+    ({"right_arm": "waves the right hand", "left_arm": "raises the left hand"},
+     {"left_arm": "raise", "right_arm": "wave"}),
+    ({"right_arm": "raises the right hand", "left_arm": "hangs relaxed at the side",
+      "left_leg": "walks forward", "right_leg": "walks forward"},
+     {"right_arm": "raise", "left_arm": "idle", "locomotion": "walk"}),
+    ({"left_arm": "waves the left hand", "right_arm": "hangs relaxed at the side",
+      "left_leg": "runs forward", "right_leg": "runs forward"},
+     {"left_arm": "wave", "right_arm": "idle", "locomotion": "run"}),
+    ({"left_arm": "raises the left hand", "right_arm": "waves the right hand",
+      "left_leg": "walks forward", "right_leg": "walks forward"},
+     {"left_arm": "raise", "right_arm": "wave", "locomotion": "walk"}),
+]
+
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--guidance", type=float, nargs="+", default=[2.5, 4.0])
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
-    ap.add_argument("--second-set", action="store_true", help="the second held-out set")
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument("--second-set", action="store_true", help="the second held-out set")
+    which.add_argument("--mixed-arms", action="store_true", help="the mixed-arms set")
+    ap.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per request")
     args = ap.parse_args(argv)
     ev = get_evaluator()
     model = get_model(args.model)
+    cases = SECOND if args.second_set else MIXED if args.mixed_arms else CASES
     for g in args.guidance:
-        print(g, score(ev, g, model, SECOND if args.second_set else CASES))
+        print(g, score(ev, g, model, cases, args.seeds))
 
 
-def score(ev, g, model=None, cases=CASES):
+def score(ev, g, model=None, cases=CASES, seeds=3):
     motions, tasks = [], []
     for parts, expect in cases:
-        for seed in (0, 1, 2):
+        for seed in range(seeds):
             motions.append(generate(Request(parts=parts, seconds=6.0, seed=seed, guidance=g),
                                     model=model)[0])
             tasks.append({"kind": "per-part", "expect": expect})

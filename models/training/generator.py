@@ -69,6 +69,7 @@ ARM_DONORS = ("wave-left-hand", "wave-right-hand", "wave-both-hands", "raise-up-
               "raise-up-right-hand", "raise-up-both-hands", "bye", "byebye", "guide", "respond",
               "call")
 ARMS = ("left_arm", "right_arm")
+ARM_MIX = 0.0                       # --arm-mix: not in the shipped recipe (an ablation so far)
 
 
 # ---- the network ---------------------------------------------------------------------------
@@ -180,7 +181,7 @@ class Data:
     """Training clips as world-frame features, with sampled captions as indices into one table
     of MiniLM vectors; builds batches of every sample kind and mask kind."""
 
-    def __init__(self, cache, work, seed=SEED, log=print):
+    def __init__(self, cache, work, seed=SEED, log=print, arm_mix=0.0, whole_donors=False):
         self.rng = np.random.default_rng(seed)
         prep = Path(work) / "prep.npz"
         if prep.is_file():
@@ -189,12 +190,73 @@ class Data:
             self.cap, self.table = z["cap"], z["table"]
             self.contents = [str(c) for c in z["contents"]]
             self.comp_text = z["comp_text"]
+            self.strings = [str(t) for t in z["strings"]] if "strings" in z else None
             log(f"prepared data from {prep}")
         else:
             self._prepare(cache, prep, log)
         self.mean, self.std, self.vel_std, self.acc_std = self._stats()
         counts = {c: self.contents.count(c) for c in set(self.contents)}
         self.content_count = np.array([counts[c] for c in self.contents], dtype=np.float64)
+        self.arm_mix, self.whole_donors = arm_mix, whole_donors
+        if arm_mix and self.strings is None:
+            raise SystemExit(f"error: {prep} predates --arm-mix (no caption strings); delete it "
+                             "to prepare the data again")
+        self.mix = self._mixed_pool(log) if arm_mix else None
+
+    def _mixed_pool(self, log, size=20000):
+        """Composites of arms the plain ones never show (--arm-mix): per row (base, its
+        caption, left donor, its caption, right donor, its caption, global text id), a donor -1
+        where the base keeps its own arm. Three kinds, as often each: a walk or run with one
+        donor arm and the donor's idle other arm ("hangs relaxed at the side" on a walk); a walk
+        or run with each arm from a one-sided donor of that side; a one-sided donor standing
+        with its idle arm replaced by another donor's moving arm (waves the left hand and
+        raises the right). Global texts are new sentences, encoded here."""
+        from core.activity import content_activity
+        from core.text.encoder import encode
+        rng = np.random.default_rng(SEED + 2)
+        inv = {}
+        side = {}                   # one-sided donors: clip -> the arm it moves
+        for i, c in enumerate(self.contents):
+            act = content_activity(c) if c in ARM_DONORS else {}
+            moving = [a for a in ARMS if act.get(a, "idle") != "idle"]
+            if len(moving) == 1:
+                side[i] = moving[0]
+        by_arm = {a: [i for i, s in side.items() if s == a] for a in ARMS}
+        bases = [i for i, c in enumerate(self.contents) if c in LOCOMOTION]
+        rows, strings = [], {}
+
+        def pick(pool):
+            i = pool[int(rng.integers(len(pool)))]
+            return i, int(rng.integers(CAPTIONS_PER_CLIP))
+
+        for _ in range(size):
+            kind = int(rng.integers(3))
+            donors = {}
+            if kind == 0:                                     # one donor, both its arms
+                b, kb = pick(bases)
+                dn = pick(by_arm[ARMS[int(rng.integers(2))]])
+                donors = {a: dn for a in ARMS}
+                glob = "{} and {}", (b, kb, 0), (*dn, side[dn[0]])
+            elif kind == 1:                                   # a donor arm each side
+                b, kb = pick(bases)
+                donors = {a: pick(by_arm[a]) for a in ARMS}
+                glob = ("{}, {} and {}", (b, kb, 0), (*donors["left_arm"], "left_arm"),
+                        (*donors["right_arm"], "right_arm"))
+            else:                                             # a donor's idle arm replaced
+                b, kb = pick(list(side))
+                other = ARMS[1 - ARMS.index(side[b])]
+                donors = {other: pick(by_arm[other])}
+                glob = "{} and {}", (b, kb, 0), (*donors[other], other)
+            t = glob[0].format(*(self._text(i, k, part).rstrip(".") for i, k, part in glob[1:]))
+            row = [b, kb] + [v for a in ARMS for v in donors.get(a, (-1, -1))]
+            rows.append(row + [strings.setdefault(t, len(self.table) + len(strings))])
+        log(f"  arm-mix composites: {len(rows)}, {len(strings)} new sentences to encode")
+        self.table = np.concatenate([self.table, encode(list(strings)).astype(np.float32)])
+        return np.array(rows, dtype=np.int64)
+
+    def _text(self, i, k, part):
+        """The string of clip i's caption k for a slot (0: the global sentence, else a part)."""
+        return self.strings[int(self.cap[i, k, 0 if part == 0 else 1 + PARTS.index(part)])]
 
     def _prepare(self, cache, prep, log):
         from core.text.captions import primary_part, sample_caption
@@ -249,10 +311,11 @@ class Data:
         self.lengths = np.array(lengths, dtype=np.int64)
         self.starts = np.concatenate([[0], np.cumsum(self.lengths)[:-1]])
         self.feats = np.concatenate(feats).astype(np.float32)
-        self.cap, self.contents = cap, contents
+        self.cap, self.contents, self.strings = cap, contents, strings
         prep.parent.mkdir(parents=True, exist_ok=True)
         np.savez(prep, feats=self.feats, starts=self.starts, lengths=self.lengths, cap=cap,
-                 table=self.table, contents=np.array(contents), comp_text=self.comp_text)
+                 table=self.table, contents=np.array(contents), comp_text=self.comp_text,
+                 strings=np.array(strings))
         log(f"prepared in {time.perf_counter() - t0:.0f} s -> {prep}")
 
     def _stats(self):
@@ -294,6 +357,42 @@ class Data:
         w = self.content_count ** -balance
         return int(rng.choice(len(w), p=w / w.sum()))
 
+    def donor_run(self, i, n, rng):
+        """n frames of clip i from a random start, the clip repeated as often as needed; with
+        --whole-donors n is at most the clip's length and the run never wraps."""
+        donor = self.clip(i)
+        if self.whole_donors:
+            s = int(rng.integers(len(donor) - n + 1))
+            return donor[s:s + n]
+        reps = int(np.ceil(n / len(donor)))
+        s = int(rng.integers(len(donor)))
+        return np.concatenate([donor] * (reps + 1))[s:s + n]
+
+    def composite_length(self, donors):
+        """The window length of a composite with these donor clips: the model's window, or
+        with --whole-donors no longer than the shortest donor (a 2.6 s raise repeated over an
+        8 s walk raises and drops the arm three times, jumping at each repeat: a wave)."""
+        if not self.whole_donors:
+            return None
+        return min(CONFIG["window"], *(int(self.lengths[d]) for d in donors))
+
+    def mixed(self, rng):
+        """One --arm-mix composite (_mixed_pool): its window, length, caption row, pasted arms."""
+        b, kb, dl, kl, dr, kr, g = (int(v) for v in self.mix[int(rng.integers(len(self.mix)))])
+        xb, n = self.window(b, rng, self.composite_length([d for d in (dl, dr) if d >= 0]))
+        row = self.cap[b, kb].copy()
+        runs, pasted = {}, []
+        for a, dn, kd in (("left_arm", dl, kl), ("right_arm", dr, kr)):
+            if dn < 0:
+                continue
+            if dn not in runs:                  # one donor's two arms move together
+                runs[dn] = self.donor_run(dn, n, rng)
+            xb[:, R.PART_CHANNELS[a]] = runs[dn][:, R.PART_CHANNELS[a]]
+            row[1 + PARTS.index(a)] = self.cap[dn, kd, 1 + PARTS.index(a)]
+            pasted.append(a)
+        row[0] = g
+        return xb, n, row, pasted
+
     # -- samples
     def sample(self, rng, composites=True, balance=0.0, arm_edits=0.0):
         W = CONFIG["window"]
@@ -307,14 +406,14 @@ class Data:
         text = np.zeros((2, len(SLOTS)), dtype=np.int64)
         periods = 1
         pasted = []
-        if kind == "composite":
+        if kind == "composite" and self.mix is not None and rng.random() < self.arm_mix:
+            xb, n, text[0], pasted = self.mixed(rng)
+            x[:n] = xb
+        elif kind == "composite":
             c = self.comp_text[int(rng.integers(len(self.comp_text)))]
             b, kb, dn, kd, g, moved = (int(v) for v in c)
-            xb, n = self.window(b, rng)
-            donor = self.clip(dn)
-            reps = int(np.ceil(n / len(donor)))
-            s = int(rng.integers(len(donor)))
-            arms = np.concatenate([donor] * (reps + 1))[s:s + n]
+            xb, n = self.window(b, rng, self.composite_length([dn]))
+            arms = self.donor_run(dn, n, rng)
             row = self.cap[b, kb].copy()
             drow = self.cap[dn, kd]
             for k, a in enumerate(ARMS):
@@ -533,11 +632,14 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     step, elapsed, st = 0, 0.0, None
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
               "balance": stage.balance, "composites": not args.no_composites,
-              "compile": args.compile, "downsample": args.downsample}
+              "compile": args.compile, "downsample": args.downsample, "arm_mix": args.arm_mix,
+              "whole_donors": args.whole_donors}
     fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
-        saved = {"downsample": 2, **(st.get("recipe") or {})}   # recorded since 2 was fixed
+        # recorded since these were fixed: downsample 2, no arm mix, donors repeated
+        saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False,
+                 **(st.get("recipe") or {})}
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
@@ -603,7 +705,7 @@ def train(args):
     torch.set_num_threads(args.threads)
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
-    data = Data(args.cache, work)
+    data = Data(args.cache, work, arm_mix=args.arm_mix, whole_donors=args.whole_donors)
     cfg = network_config(args)
     model = Denoiser(cfg)
     ema = Denoiser(cfg)
@@ -705,6 +807,10 @@ def main(argv=None):
                     help="eager forward pass (torch.compile is the default: faster steps "
                          "after a minute of compiling a stage, --time-steps)")
     ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
+    ap.add_argument("--arm-mix", type=float, default=ARM_MIX,
+                    help="share of composites that mix arms (two donors, a donor's idle arm)")
+    ap.add_argument("--whole-donors", action="store_true",
+                    help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
     ap.add_argument("--stop-at", type=int, default=0, help="stop early at this step (ablations)")
     ap.add_argument("--snapshots", default="1500", help="steps at which to keep EMA snapshots")
