@@ -2,11 +2,11 @@
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
-        [--fresh]
+        [--fresh] [--arm-mix P] [--whole-donors]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
-two frames a token, that sees
+four frames a token, that sees
 - the noisy motion, known values and their mask (frames x channels): random masks of every
   kind the product uses (free, path, regional edit, keyframes, prefix for long motions);
 - text tokens per period: the global caption and the seven part texts (MiniLM vectors), each
