@@ -180,6 +180,13 @@ def test_part_texts_alone_are_said_as_one_sentence_and_decomposed():
     p = plan(parts={"right_arm": "waves the right hand", "trajectory": "moves forward"},
              style="tired")
     assert p["text"] == "a tired person waves the right hand and moves forward"
+    # a part text the decomposer does not know stays on its part: the rest idle, not juggling
+    p = plan(parts={"left_arm": "juggles", "left_leg": "walks forward", "right_leg": "walks forward"})
+    assert p["parts"]["left_arm"] == "juggles" and p["parts"]["torso"] == "stays upright"
+    assert p["parts"]["trajectory"] == "moves forward"
+    p = plan(parts={"head": "schaut nach links"})
+    assert p["parts"]["left_leg"] == "stands still"
+    assert p["parts"]["right_arm"] == "hangs relaxed at the side"
     # only idle texts given: no sentence, the given texts kept
     p = plan(parts={"left_arm": "hangs relaxed at the side"})
     assert p["text"] is None and p["parts"]["right_arm"] == "hangs relaxed at the side"

@@ -45,8 +45,17 @@ def _plan(request):
         own = len(periods) == 1 and not p.get("said")      # the whole sentence
         glob = text if own else _styled(p["text"], style)
         parts = {k: given.get(k, p["parts"][k]) for k in PARTS}
+        if not request.text:
+            parts = _unsaid_idle(parts, given, p["text"])
         out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
     return out
+
+
+def _unsaid_idle(parts, given, phrase):
+    """A part the user left unsaid stays idle where the decomposer did not know the sentence
+    and gave every part its words ("a person juggles": the legs would juggle)."""
+    words = set(given.values()) | {phrase}
+    return {k: (t if k in given or t not in words else V.IDLE[k]) for k, t in parts.items()}
 
 
 def both_sides(parts):
