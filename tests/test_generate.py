@@ -187,6 +187,17 @@ def test_part_texts_alone_are_said_as_one_sentence_and_decomposed():
     p = plan(parts={"head": "schaut nach links"})
     assert p["parts"]["left_leg"] == "stands still"
     assert p["parts"]["right_arm"] == "hangs relaxed at the side"
+    # one leg told to walk: the sentence's walk moves the other leg too
+    assert plan(parts={"left_leg": "walks forward"})["parts"]["right_leg"] == "walks forward"
+    # a phrase's full stop does not end the sentence (one period, the given texts kept)
+    p = plan(parts={"left_leg": "walks forward.", "right_leg": "walks forward.",
+                    "left_arm": "waves the left hand."})
+    assert p["text"] == "a person walks forward and waves the left hand"
+    assert p["parts"]["left_leg"] == "walks forward." and p["parts"]["trajectory"] == "moves forward"
+    # with a text, given part texts are kept as they are (no "both")
+    p = plan(text="a person walks forward", parts={"left_arm": "raises the left hand",
+                                                   "right_arm": "raises the right hand"})
+    assert p["parts"]["left_arm"] == "raises the left hand"
     # only idle texts given: no sentence, the given texts kept
     p = plan(parts={"left_arm": "hangs relaxed at the side"})
     assert p["text"] is None and p["parts"]["right_arm"] == "hangs relaxed at the side"

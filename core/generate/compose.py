@@ -32,7 +32,7 @@ def plan(request):
 
 def _plan(request):
     from ..text.decompose import decompose
-    given = both_sides(request.parts)
+    given = request.parts if request.text else both_sides(request.parts)
     text = request.text or parts_sentence(given, request.style)
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
@@ -45,17 +45,12 @@ def _plan(request):
         own = len(periods) == 1 and not p.get("said")      # the whole sentence
         glob = text if own else _styled(p["text"], style)
         parts = {k: given.get(k, p["parts"][k]) for k in PARTS}
-        if not request.text:
-            parts = _unsaid_idle(parts, given, p["text"])
+        if not request.text and len(set(p["parts"].values())) == 1:
+            # the decomposer did not know the sentence and gave every part its words ("a
+            # person juggles": the legs would juggle): the parts left unsaid stay idle
+            parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
         out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
     return out
-
-
-def _unsaid_idle(parts, given, phrase):
-    """A part the user left unsaid stays idle where the decomposer did not know the sentence
-    and gave every part its words ("a person juggles": the legs would juggle)."""
-    words = set(given.values()) | {phrase}
-    return {k: (t if k in given or t not in words else V.IDLE[k]) for k, t in parts.items()}
 
 
 def both_sides(parts):
@@ -87,7 +82,8 @@ def parts_sentence(parts, style=None):
     unsaid get what the data's clips of that sentence do (a walk's other arm swings; with the
     idle texts instead, a walk with one arm waving stood still: held-out part-only requests,
     BENCHMARKS.md)."""
-    moving = {k: t for k, t in parts.items() if t and t != V.IDLE[k]}
+    # a phrase's own full stop would end the sentence there (a second period)
+    moving = {k: t.rstrip(" .!;,") for k, t in parts.items() if t and t != V.IDLE[k]}
     if "left_leg" in moving or "right_leg" in moving:
         moving.pop("trajectory", None)          # the legs' phrase says where it goes
     phrases = []

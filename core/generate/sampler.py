@@ -85,8 +85,11 @@ class Model:
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
         whatever src becomes (a loop: the last pose is the first), updated every step.
         guide_below: guidance only on steps at noise t / T <= this; the others run the
-        conditional rows alone. solver: "ddim" or "dpm2m" (SOLVER when None)."""
+        conditional rows alone. solver: "ddim", "dpm2m" or "eta<e>" (stochastic DDIM, e.g.
+        "eta0.5"; SOLVER when None)."""
         solver = solver or SOLVER
+        if solver not in ("ddim", "dpm2m") and not solver.startswith("eta"):
+            raise MotionError(f"unknown sampler solver '{solver}' (ddim, dpm2m or eta<e>)")
         K = len(seeds)
         known = np.broadcast_to(known, (K,) + known.shape[-2:])
         mask = np.broadcast_to(mask, (K,) + mask.shape[-2:])

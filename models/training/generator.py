@@ -211,16 +211,19 @@ class Data:
         or run with each arm from a one-sided donor of that side; a one-sided donor standing
         with its idle arm replaced by another donor's moving arm (waves the left hand and
         raises the right). Global texts are new sentences, encoded here."""
-        from core.activity import content_activity
         from core.text.encoder import encode
         rng = np.random.default_rng(SEED + 2)
-        inv = {}
         side = {}                   # one-sided donors: clip -> the arm it moves
         for i, c in enumerate(self.contents):
-            act = content_activity(c) if c in ARM_DONORS else {}
-            moving = [a for a in ARMS if act.get(a, "idle") != "idle"]
-            if len(moving) == 1:
-                side[i] = moving[0]
+            if c not in ARM_DONORS:
+                continue
+            # the captions' arm texts, not the content's name: a mirrored "bye" keeps its name
+            said = [a for a in ARMS if all(self._text(i, k, a) != IDLE[a]
+                                           for k in range(CAPTIONS_PER_CLIP))]
+            idle = [a for a in ARMS if all(self._text(i, k, a) == IDLE[a]
+                                           for k in range(CAPTIONS_PER_CLIP))]
+            if len(said) == 1 and len(idle) == 1:
+                side[i] = said[0]
         by_arm = {a: [i for i, s in side.items() if s == a] for a in ARMS}
         bases = [i for i, c in enumerate(self.contents) if c in LOCOMOTION]
         rows, strings = [], {}
