@@ -144,6 +144,7 @@ class Denoiser(nn.Module):
         self.smooth = nn.Conv1d(F_, F_, kc, groups=F_, bias=False) if kc else None
         if self.smooth is not None:
             nn.init.zeros_(self.smooth.weight)
+        self.v_param, self.T = bool(cfg.get("v_param")), cfg["diffusion_steps"]
 
     def forward(self, x_t, known, mask, t, valid, period, text, text_null, text_period):
         """x_t, known, mask: (B, L, F) normalised; t: (B,) in [0, 1); valid: (B, L) 0/1;
@@ -173,7 +174,19 @@ class Denoiser(nn.Module):
             r = self.smooth.kernel_size[0] // 2
             yt = F.pad(y.transpose(1, 2), (r, r), mode="replicate")
             y = y + self.smooth(yt).transpose(1, 2)
+        if self.v_param:
+            # --v-param: x0 = sqrt(ab) x_t + sqrt(1 - ab) y (y = -v): near t = 0 the prediction
+            # is the input itself, which an x0 head only approximates (tools/denoise_check.py)
+            ab = alpha_bar_torch(t, self.T)[:, None, None]
+            y = ab.sqrt() * x_t + (1 - ab).sqrt() * y
         return y
+
+
+def alpha_bar_torch(t, steps):
+    """core.generate.schedule.alpha_bar at t = k / steps (B,), in torch (exported to ONNX)."""
+    s = 0.008
+    f = lambda u: torch.cos((u + s) / (1 + s) * (math.pi / 2)) ** 2  # noqa: E731
+    return torch.clamp(f(t + 1.0 / steps) / f(torch.zeros_like(t)), 1e-5, 0.9999)
 
 
 # ---- data ----------------------------------------------------------------------------------
@@ -609,8 +622,12 @@ def compiled(model, on):
 
 
 def network_config(args):
-    """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv)."""
-    return dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
+    """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv,
+    --v-param)."""
+    cfg = dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
+    if args.v_param:
+        cfg["v_param"] = True
+    return cfg
 
 
 def _lr(base, step, steps, warmup):
@@ -636,12 +653,12 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
               "balance": stage.balance, "composites": not args.no_composites,
               "compile": args.compile, "downsample": args.downsample, "arm_mix": args.arm_mix,
-              "whole_donors": args.whole_donors}
+              "whole_donors": args.whole_donors, "v_param": args.v_param}
     fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
-        saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False,
+        saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
                  **(st.get("recipe") or {})}
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
@@ -812,6 +829,8 @@ def main(argv=None):
     ap.add_argument("--no-composites", action="store_true", help="ablation: no composites")
     ap.add_argument("--arm-mix", type=float, default=ARM_MIX,
                     help="share of composites that mix arms (two donors, a donor's idle arm)")
+    ap.add_argument("--v-param", action="store_true",
+                    help="the network predicts -v: x0 = sqrt(ab) x_t + sqrt(1 - ab) output")
     ap.add_argument("--whole-donors", action="store_true",
                     help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
