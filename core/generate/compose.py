@@ -44,11 +44,10 @@ def _plan(request):
     for p in periods:
         own = len(periods) == 1 and not p.get("said")      # the whole sentence
         glob = text if own else _styled(p["text"], style)
-        parts = {k: given.get(k, p["parts"][k]) for k in PARTS}
-        if not request.text and len(set(p["parts"].values())) == 1:
-            # the decomposer did not know the sentence and gave every part its words ("a
-            # person juggles": the legs would juggle): the parts left unsaid stay idle
-            parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
+        # where the decomposer did not know a built sentence it gave every part its words ("a
+        # person juggles": the legs would juggle): the parts left unsaid stay idle then
+        unknown = not request.text and len(set(p["parts"].values())) == 1
+        parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
         out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
     return out
 

@@ -2,7 +2,7 @@
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
-        [--fresh] [--arm-mix P] [--whole-donors]
+        [--fresh] [--arm-mix P] [--whole-donors] [--v-param]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -144,7 +144,10 @@ class Denoiser(nn.Module):
         self.smooth = nn.Conv1d(F_, F_, kc, groups=F_, bias=False) if kc else None
         if self.smooth is not None:
             nn.init.zeros_(self.smooth.weight)
-        self.v_param, self.T = bool(cfg.get("v_param")), cfg["diffusion_steps"]
+        self.v_param = bool(cfg.get("v_param"))
+        if self.v_param:                # the one schedule (core.generate.schedule), as a table
+            self.register_buffer("ab", torch.from_numpy(
+                alpha_bar(cfg["diffusion_steps"]).astype(np.float32)), persistent=False)
 
     def forward(self, x_t, known, mask, t, valid, period, text, text_null, text_period):
         """x_t, known, mask: (B, L, F) normalised; t: (B,) in [0, 1); valid: (B, L) 0/1;
@@ -177,16 +180,9 @@ class Denoiser(nn.Module):
         if self.v_param:
             # --v-param: x0 = sqrt(ab) x_t + sqrt(1 - ab) y (y = -v): near t = 0 the prediction
             # is the input itself, which an x0 head only approximates (tools/denoise_check.py)
-            ab = alpha_bar_torch(t, self.T)[:, None, None]
+            ab = self.ab[(t * len(self.ab)).round().long()][:, None, None]
             y = ab.sqrt() * x_t + (1 - ab).sqrt() * y
         return y
-
-
-def alpha_bar_torch(t, steps):
-    """core.generate.schedule.alpha_bar at t = k / steps (B,), in torch (exported to ONNX)."""
-    s = 0.008
-    f = lambda u: torch.cos((u + s) / (1 + s) * (math.pi / 2)) ** 2  # noqa: E731
-    return torch.clamp(f(t + 1.0 / steps) / f(torch.zeros_like(t)), 1e-5, 0.9999)
 
 
 # ---- data ----------------------------------------------------------------------------------
@@ -239,7 +235,7 @@ class Data:
                 side[i] = said[0]
         by_arm = {a: [i for i, s in side.items() if s == a] for a in ARMS}
         bases = [i for i, c in enumerate(self.contents) if c in LOCOMOTION]
-        rows, strings = [], {}
+        rows, strings, one_sided = [], {}, list(side)
 
         def pick(pool):
             i = pool[int(rng.integers(len(pool)))]
@@ -259,7 +255,7 @@ class Data:
                 glob = ("{}, {} and {}", (b, kb, 0), (*donors["left_arm"], "left_arm"),
                         (*donors["right_arm"], "right_arm"))
             else:                                             # a donor's idle arm replaced
-                b, kb = pick(list(side))
+                b, kb = pick(one_sided)
                 other = ARMS[1 - ARMS.index(side[b])]
                 donors = {other: pick(by_arm[other])}
                 glob = "{} and {}", (b, kb, 0), (*donors[other], other)
