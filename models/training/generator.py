@@ -2,7 +2,7 @@
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
-        [--fresh] [--arm-mix P] [--whole-donors] [--v-param]
+        [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -144,6 +144,18 @@ class Denoiser(nn.Module):
         self.smooth = nn.Conv1d(F_, F_, kc, groups=F_, bias=False) if kc else None
         if self.smooth is not None:
             nn.init.zeros_(self.smooth.weight)
+        # --frame-head W: a per-frame path around the tokens (the token's state spread over its
+        # frames plus that frame's own input, through one hidden layer of W): an x0 head over
+        # 4-frame tokens shortens strides even from almost clean input (tools/denoise_check.py:
+        # 0.84 of a clip's distance at t/T 0), as it must rebuild 4 frames through 256 numbers.
+        # Zero-initialised last layer: it starts as the token head alone.
+        fh = cfg.get("frame_head", 0)
+        self.frame_in = nn.Linear(3 * F_, fh) if fh else None
+        if fh:
+            self.frame_tok = nn.Linear(d, fh * k)
+            self.frame_out = nn.Linear(fh, F_)
+            nn.init.zeros_(self.frame_out.weight)
+            nn.init.zeros_(self.frame_out.bias)
         self.v_param = bool(cfg.get("v_param"))
         if self.v_param:                # the one schedule (core.generate.schedule), as a table
             self.register_buffer("ab", torch.from_numpy(
@@ -156,7 +168,8 @@ class Denoiser(nn.Module):
         B, L, _ = x_t.shape
         k = self.k
         L2 = L // k
-        h = self.inp(torch.cat([x_t, known * mask, mask], -1).reshape(B, L2, -1))
+        x_in = torch.cat([x_t, known * mask, mask], -1)                     # (B, L, 3F)
+        h = self.inp(x_in.reshape(B, L2, -1))
         pos = torch.arange(L2, device=h.device)
         h = h + sinusoid(pos, self.d)[None] + self.t_mlp(sinusoid(t * 1000.0, self.d))[:, None]
         N = text.shape[1]
@@ -172,7 +185,11 @@ class Denoiser(nn.Module):
         cross_bias = (1.0 - seen) * -1e4
         for blk in self.blocks:
             h = blk(h, self_bias, tok, cross_bias)
-        y = self.out(self.norm(h)).reshape(B, L, self.F)
+        h = self.norm(h)
+        y = self.out(h).reshape(B, L, self.F)
+        if self.frame_in is not None:
+            hf = self.frame_tok(h).reshape(B, L, -1) + self.frame_in(x_in)
+            y = y + self.frame_out(F.gelu(hf))
         if self.smooth is not None:
             r = self.smooth.kernel_size[0] // 2
             yt = F.pad(y.transpose(1, 2), (r, r), mode="replicate")
@@ -619,10 +636,12 @@ def compiled(model, on):
 
 def network_config(args):
     """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv,
-    --v-param)."""
+    --v-param, --frame-head)."""
     cfg = dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
     if args.v_param:
         cfg["v_param"] = True
+    if args.frame_head:
+        cfg["frame_head"] = args.frame_head
     return cfg
 
 
@@ -649,13 +668,14 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
     recipe = {"steps": stage.steps, "lr": stage.lr, "batch": args.batch, "bf16": args.bf16,
               "balance": stage.balance, "composites": not args.no_composites,
               "compile": args.compile, "downsample": args.downsample, "arm_mix": args.arm_mix,
-              "whole_donors": args.whole_donors, "v_param": args.v_param}
+              "whole_donors": args.whole_donors, "v_param": args.v_param,
+              "frame_head": args.frame_head}
     fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
         saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
-                 **(st.get("recipe") or {})}
+                 "frame_head": 0, **(st.get("recipe") or {})}
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
@@ -789,8 +809,9 @@ def export(model, cfg, out, data=None):
         ref = model(*ex).numpy()
     # int8 weight storage (fp32 arithmetic) keeps the extension zip within its budget; the
     # input and output projections stay fp32: their error lands straight on the motion.
-    quantize_weights_int8(fp32, path, keep=[(m.in_features, m.out_features)
-                                            for m in (model.inp, model.out)])
+    heads = (model.inp, model.out) + ((model.frame_in, model.frame_out)
+                                      if model.frame_in is not None else ())
+    quantize_weights_int8(fp32, path, keep=[(m.in_features, m.out_features) for m in heads])
     fp32.unlink()
     np.savez(out / "reference.npz", **{k: v.numpy() for k, v in zip(INPUTS, ex)}, x0=ref)
     (out / "config.json").write_text(json.dumps(cfg, indent=1) + "\n")
@@ -827,6 +848,8 @@ def main(argv=None):
                     help="share of composites that mix arms (two donors, a donor's idle arm)")
     ap.add_argument("--v-param", action="store_true",
                     help="the network predicts -v: x0 = sqrt(ab) x_t + sqrt(1 - ab) output")
+    ap.add_argument("--frame-head", type=int, default=0,
+                    help="width of a per-frame path around the tokens (0: none)")
     ap.add_argument("--whole-donors", action="store_true",
                     help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
