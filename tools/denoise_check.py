@@ -2,14 +2,17 @@
 locomotion, noised to several levels, against the clips themselves.
 
     .venv/bin/python tools/denoise_check.py [--model DIR] [--levels 0.05 0.2 0.5 0.8 1.0]
-        [--clips 40] [--seconds 3]
+        [--clips 40] [--seconds 3] [--root-scale 1.0]
 
 For each noise level t/T: the real clip's first --seconds (its caption as the text, nothing known)
 is noised as in training and the network's x0 prediction (guidance 2.5, as sampled) is read
 off: its ground speed over the real clip's ("travel"; the sampler's samples read 0.80, see
 BENCHMARKS.md), its start-to-end ground distance over the clip's, and the spread over time of its leg rotation channels over the real clip's
-("leg swing"). Near 1.0 at small t = the network keeps a stride it is shown; far below 1.0 at
-large t only = the sampler's early steps commit to a short one.
+("leg swing"), the largest ground-position error (m, "root error") and the mean error of the
+rotation channels (6D units, "pose error"). Near 1.0 at small t = the network keeps a stride it is shown; far below 1.0 at
+large t only = the sampler's early steps commit to a short one. --root-scale S: the clips'
+ground paths stretched by S (poses unchanged) before they are noised, to see whether the
+prediction follows the ground position it is shown (ratios stay over the stretched clip's).
 """
 import argparse
 import sys
@@ -71,6 +74,8 @@ def main(argv=None):
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     ap.add_argument("--levels", type=float, nargs="+", default=[0.0, 0.05, 0.2, 0.5, 0.8, 1.0])
     ap.add_argument("--clips", type=int, default=40)
+    ap.add_argument("--root-scale", type=float, default=1.0,
+                    help="stretch the clips' ground paths by this factor before noising")
     ap.add_argument("--seconds", type=float, default=3.0, help="window length (the model's "
                     "frames a token divide it)")
     args = ap.parse_args(argv)
@@ -82,20 +87,24 @@ def main(argv=None):
         if m.num_frames < W:
             continue
         x, _ = R.motion_to_features(m.slice(0, W))
-        if speed(x, model.fps) > 0.5:
+        if speed(x, model.fps) > 0.5:            # chosen on the clip as captured
+            x[:, 0:2] *= args.root_scale
             windows.append((x, t["text"]))
         if len(windows) == args.clips:
             break
     for level in args.levels:
-        travel, dist, swing = [], [], []
+        travel, dist, swing, root, pose = [], [], [], [], []
         for k, (x, text) in enumerate(windows):
             p = predict(model, x, text, level, k)
             travel.append(speed(p, model.fps) / speed(x, model.fps))
             dist.append(distance(p) / distance(x))
             swing.append(p[:, LEGS].std(0).sum() / x[:, LEGS].std(0).sum())
+            root.append(np.abs(p[:, 0:2] - x[:, 0:2]).max())
+            pose.append(np.abs(p[:, R.TILT.start:R.CONTACTS.start]
+                               - x[:, R.TILT.start:R.CONTACTS.start]).mean())
         print(f"t/T {level:.2f}: travel {np.mean(travel):.2f}  start-to-end distance "
-              f"{np.mean(dist):.2f}  leg swing {np.mean(swing):.2f}  "
-              f"({len(windows)} clips)", flush=True)
+              f"{np.mean(dist):.2f}  leg swing {np.mean(swing):.2f}  root error {np.mean(root):.2f} m  "
+              f"pose error {np.mean(pose):.3f}  ({len(windows)} clips)", flush=True)
     return 0
 
 

@@ -69,7 +69,7 @@ ARM_DONORS = ("wave-left-hand", "wave-right-hand", "wave-both-hands", "raise-up-
               "raise-up-right-hand", "raise-up-both-hands", "bye", "byebye", "guide", "respond",
               "call")
 ARMS = ("left_arm", "right_arm")
-ARM_MIX = 0.0                       # --arm-mix: not in the shipped recipe (an ablation so far)
+ARM_MIX = 0.0                       # --arm-mix: off (full run: compositional 0.93 -> 0.64)
 
 
 # ---- the network ---------------------------------------------------------------------------
