@@ -4,15 +4,16 @@ locomotion, noised to several levels, against the clips themselves.
     .venv/bin/python tools/denoise_check.py [--model DIR] [--levels 0.05 0.2 0.5 0.8 1.0]
         [--clips 40] [--seconds 3] [--root-scale 1.0]
 
-For each noise level t/T: the real clip's first --seconds (its caption as the text, nothing known)
-is noised as in training and the network's x0 prediction (guidance 2.5, as sampled) is read
-off: its ground speed over the real clip's ("travel"; the sampler's samples read 0.80, see
-BENCHMARKS.md), its start-to-end ground distance over the clip's, and the spread over time of its leg rotation channels over the real clip's
-("leg swing"), the largest ground-position error (m, "root error") and the mean error of the
-rotation channels (6D units, "pose error"). Near 1.0 at small t = the network keeps a stride it is shown; far below 1.0 at
-large t only = the sampler's early steps commit to a short one. --root-scale S: the clips'
-ground paths stretched by S (poses unchanged) before they are noised, to see whether the
-prediction follows the ground position it is shown (ratios stay over the stretched clip's).
+For each noise level t/T: the real clip's first --seconds (its caption as the text, nothing
+known) is noised as in training and the network's x0 prediction (guidance 2.5, as sampled) is
+read off: its ground speed over the real clip's ("travel"; the sampler's samples read 0.80, see
+BENCHMARKS.md), its start-to-end ground distance over the clip's, the spread over time of its
+leg rotation channels over the real clip's ("leg swing"), its largest ground-position error (m,
+"root error") and the mean error of its rotation channels (6D units, "pose error"). Near 1.0
+at small t = the network keeps a stride it is shown; far below 1.0 at large t only = the
+sampler's early steps commit to a short one. --root-scale S: the clips' ground paths stretched
+by S (poses unchanged) before they are noised, to see whether the prediction follows the
+ground position it is shown (ratios stay over the stretched clip's).
 """
 import argparse
 import sys
@@ -31,6 +32,7 @@ from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 
 LEGS = np.concatenate([np.r_[R.PART_CHANNELS[p]] for p in ("left_leg", "right_leg")])
+ROTATIONS = slice(R.TILT.start, R.CONTACTS.start)     # pelvis tilt and joint rotations
 
 
 def speed(x, fps):
@@ -100,11 +102,11 @@ def main(argv=None):
             dist.append(distance(p) / distance(x))
             swing.append(p[:, LEGS].std(0).sum() / x[:, LEGS].std(0).sum())
             root.append(np.abs(p[:, 0:2] - x[:, 0:2]).max())
-            pose.append(np.abs(p[:, R.TILT.start:R.CONTACTS.start]
-                               - x[:, R.TILT.start:R.CONTACTS.start]).mean())
+            pose.append(np.abs(p[:, ROTATIONS] - x[:, ROTATIONS]).mean())
         print(f"t/T {level:.2f}: travel {np.mean(travel):.2f}  start-to-end distance "
-              f"{np.mean(dist):.2f}  leg swing {np.mean(swing):.2f}  root error {np.mean(root):.2f} m  "
-              f"pose error {np.mean(pose):.3f}  ({len(windows)} clips)", flush=True)
+              f"{np.mean(dist):.2f}  leg swing {np.mean(swing):.2f}  root error "
+              f"{np.mean(root):.2f} m  pose error {np.mean(pose):.3f}  ({len(windows)} clips)",
+              flush=True)
     return 0
 
 

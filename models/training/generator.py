@@ -144,11 +144,11 @@ class Denoiser(nn.Module):
         self.smooth = nn.Conv1d(F_, F_, kc, groups=F_, bias=False) if kc else None
         if self.smooth is not None:
             nn.init.zeros_(self.smooth.weight)
-        # --frame-head W: a per-frame path around the tokens (the token's state spread over its
-        # frames plus that frame's own input, through one hidden layer of W): an x0 head over
-        # 4-frame tokens shortens strides even from almost clean input (tools/denoise_check.py:
-        # 0.84 of a clip's distance at t/T 0), as it must rebuild 4 frames through 256 numbers.
-        # Zero-initialised last layer: it starts as the token head alone.
+        # --frame-head W (an ablation, off): a per-frame path around the tokens (the token's
+        # state spread over its frames plus that frame's own input, through one hidden layer
+        # of W), tried against the short strides; it did not lengthen them (the ground position
+        # is rebuilt, not lost in the token: BENCHMARKS.md, eighth session). Zero-initialised
+        # last layer: it starts as the token head alone.
         fh = cfg.get("frame_head", 0)
         self.frame_in = nn.Linear(3 * F_, fh) if fh else None
         if fh:
