@@ -2,7 +2,7 @@
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
-        [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W]
+        [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W] [--root-vel]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -124,7 +124,17 @@ class Denoiser(nn.Module):
         super().__init__()
         d, F_, k = cfg["width"], cfg["features"], cfg["downsample"]
         self.k, self.d, self.F = k, d, F_
-        self.inp = nn.Linear(3 * F_ * k, d)
+        # --root-vel (an ablation, off): the ground position also in and out as per-frame
+        # velocities (2 channels each way, in units of the data's velocity spread); the
+        # output path is their running sum, placed where the absolute head's mean is. The
+        # absolute head alone rebuilds the path short instead of copying it
+        # (tools/denoise_check.py: gain 0.37 on the ground position it is shown).
+        rv = cfg.get("root_vel_std")
+        self.rv = 2 if rv else 0
+        if rv:
+            self.register_buffer("rv_std", torch.tensor(rv, dtype=torch.float32),
+                                 persistent=False)
+        self.inp = nn.Linear((3 * F_ + 2 * self.rv) * k, d)
         self.t_mlp = nn.Sequential(nn.Linear(d, d), nn.SiLU(), nn.Linear(d, d))
         self.text = nn.Linear(cfg["text_dim"], d)
         self.slot = nn.Parameter(torch.zeros(len(cfg["slots"]), d))
@@ -133,7 +143,7 @@ class Denoiser(nn.Module):
         self.blocks = nn.ModuleList(Block(d, cfg["heads"], cfg["ff"])
                                     for _ in range(cfg["layers"]))
         self.norm = nn.LayerNorm(d)
-        self.out = nn.Linear(d, F_ * k)
+        self.out = nn.Linear(d, (F_ + self.rv) * k)
         nn.init.normal_(self.slot, std=0.02)
         nn.init.normal_(self.null, std=0.02)
         nn.init.normal_(self.sink, std=0.02)
@@ -169,7 +179,8 @@ class Denoiser(nn.Module):
         k = self.k
         L2 = L // k
         x_in = torch.cat([x_t, known * mask, mask], -1)                     # (B, L, 3F)
-        h = self.inp(x_in.reshape(B, L2, -1))
+        h = self.inp((torch.cat([x_in, self.root_velocities(x_t, known, mask)], -1)
+                      if self.rv else x_in).reshape(B, L2, -1))
         pos = torch.arange(L2, device=h.device)
         h = h + sinusoid(pos, self.d)[None] + self.t_mlp(sinusoid(t * 1000.0, self.d))[:, None]
         N = text.shape[1]
@@ -186,7 +197,9 @@ class Denoiser(nn.Module):
         for blk in self.blocks:
             h = blk(h, self_bias, tok, cross_bias)
         h = self.norm(h)
-        y = self.out(h).reshape(B, L, self.F)
+        y = self.out(h).reshape(B, L, self.F + self.rv)
+        if self.rv:
+            y = self.integrate_root(y, valid)
         if self.frame_in is not None:
             hf = self.frame_tok(h).reshape(B, L, -1) + self.frame_in(x_in)
             y = y + self.frame_out(F.gelu(hf))
@@ -200,6 +213,27 @@ class Denoiser(nn.Module):
             ab = self.ab[(t * len(self.ab)).round().long()][:, None, None]
             y = ab.sqrt() * x_t + (1 - ab).sqrt() * y
         return y
+
+    def root_velocities(self, x_t, known, mask):
+        """(B, L, 4) --root-vel input: the frame-to-frame ground steps of x_t and of the known
+        path (0 where either frame is unknown), 0 on the first frame."""
+        def steps(r):
+            d = (r[:, 1:, :2] - r[:, :-1, :2]) / self.rv_std
+            return torch.cat([torch.zeros_like(d[:, :1]), d], 1)
+        m = mask[:, :, :2]
+        both = torch.cat([torch.zeros_like(m[:, :1]), m[:, 1:] * m[:, :-1]], 1)
+        return torch.cat([steps(x_t), steps(known) * both], -1)
+
+    def integrate_root(self, y, valid):
+        """(B, L, F) from the head's (B, L, F + 2): the ground path as the running sum of the
+        predicted steps (fp32: a bfloat16 sum drifts), moved onto the mean over the valid
+        frames of the absolute head's path."""
+        v = y[..., self.F:].float() * self.rv_std
+        v = torch.cat([torch.zeros_like(v[:, :1]), v[:, 1:]], 1)
+        path = torch.cumsum(v, 1)
+        w = valid[..., None]
+        shift = ((y[..., :2].float() - path) * w).sum(1, keepdim=True) / w.sum(1, keepdim=True)
+        return torch.cat([(path + shift).to(y.dtype), y[..., 2:self.F]], -1)
 
 
 # ---- data ----------------------------------------------------------------------------------
@@ -634,14 +668,16 @@ def compiled(model, on):
     return torch.compile(model)
 
 
-def network_config(args):
+def network_config(args, vel_std):
     """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv,
-    --v-param, --frame-head)."""
+    --v-param, --frame-head, --root-vel, which keeps the data's velocity spread vel_std)."""
     cfg = dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
     if args.v_param:
         cfg["v_param"] = True
     if args.frame_head:
         cfg["frame_head"] = args.frame_head
+    if args.root_vel:
+        cfg["root_vel_std"] = [float(v) for v in vel_std[0:2]]
     return cfg
 
 
@@ -669,13 +705,13 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
               "balance": stage.balance, "composites": not args.no_composites,
               "compile": args.compile, "downsample": args.downsample, "arm_mix": args.arm_mix,
               "whole_donors": args.whole_donors, "v_param": args.v_param,
-              "frame_head": args.frame_head}
+              "frame_head": args.frame_head, "root_vel": args.root_vel}
     fwd = compiled(model, args.compile)
     if stage.ckpt.is_file() and not args.fresh:
         st = torch.load(stage.ckpt, weights_only=False)
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
         saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
-                 "frame_head": 0, **(st.get("recipe") or {})}
+                 "frame_head": 0, "root_vel": False, **(st.get("recipe") or {})}
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
@@ -742,7 +778,7 @@ def train(args):
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     data = Data(args.cache, work, arm_mix=args.arm_mix, whole_donors=args.whole_donors)
-    cfg = network_config(args)
+    cfg = network_config(args, data.vel_std)
     model = Denoiser(cfg)
     ema = Denoiser(cfg)
     ema.load_state_dict(model.state_dict())
@@ -850,6 +886,8 @@ def main(argv=None):
                     help="the network predicts -v: x0 = sqrt(ab) x_t + sqrt(1 - ab) output")
     ap.add_argument("--frame-head", type=int, default=0,
                     help="width of a per-frame path around the tokens (0: none)")
+    ap.add_argument("--root-vel", action="store_true",
+                    help="the ground position also in and out as per-frame velocities")
     ap.add_argument("--whole-donors", action="store_true",
                     help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
@@ -889,7 +927,7 @@ def time_steps(args):
             print(f"{name}: this CPU has no bf16 units")
             continue
         torch.manual_seed(SEED)
-        model = Denoiser(network_config(args))
+        model = Denoiser(network_config(args, data.vel_std))
         opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
         fwd = compiled(model, comp)
         times = []
@@ -908,7 +946,7 @@ def export_checkpoint(args):
     ckpt = args.checkpoint or work / ("checkpoint" + ("-nocomp" if args.no_composites else "")
                                       + ".pt")
     st = torch.load(ckpt, weights_only=False)
-    cfg = network_config(args)
+    cfg = network_config(args, data.vel_std)
     ema = Denoiser(cfg)
     ema.load_state_dict(st["ema"], strict=False)        # a stage-1 file has no filter
     cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
