@@ -2,7 +2,8 @@
 
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
-        [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W] [--root-vel]
+        [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W]
+        [--root-vel [world|body]]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -125,14 +126,24 @@ class Denoiser(nn.Module):
         d, F_, k = cfg["width"], cfg["features"], cfg["downsample"]
         self.k, self.d, self.F = k, d, F_
         # --root-vel (an ablation, off): the ground position also in and out as per-frame
-        # velocities (2 channels each way, in units of the data's velocity spread); the
-        # output path is their running sum, placed where the absolute head's mean is. The
-        # absolute head alone rebuilds the path short instead of copying it
-        # (tools/denoise_check.py: gain 0.37 on the ground position it is shown).
+        # steps (2 channels each way, in units of the data's step spread); the output path
+        # is their running sum, placed where the absolute head's mean is. The absolute head
+        # alone rebuilds the path short instead of copying it (tools/denoise_check.py: gain
+        # 0.37 on the ground position it is shown). "world": steps in the window's ground
+        # frame; "body": x_t's and the output's steps in the frame of each frame's heading
+        # (forward / sideways, as HumanML3D's root velocity), turned by the predicted heading
+        # before the sum, so a turn's path follows the body (the known path's stay world).
         rv = cfg.get("root_vel_std")
         self.rv = 2 if rv else 0
+        self.rv_body = cfg.get("root_frame") == "body"
         if rv:
             self.register_buffer("rv_std", torch.tensor(rv, dtype=torch.float32),
+                                 persistent=False)
+        if self.rv_body:                # metres and (sin, cos) from the normalised channels
+            mean, std = (torch.tensor(v, dtype=torch.float32) for v in cfg["root_norm"])
+            self.register_buffer("root_mean", mean, persistent=False)
+            self.register_buffer("root_std", std, persistent=False)
+            self.register_buffer("body_step", (std[0:2] * self.rv_std).mean(),
                                  persistent=False)
         self.inp = nn.Linear((3 * F_ + 2 * self.rv) * k, d)
         self.t_mlp = nn.Sequential(nn.Linear(d, d), nn.SiLU(), nn.Linear(d, d))
@@ -215,20 +226,37 @@ class Denoiser(nn.Module):
         return y
 
     def root_velocities(self, x_t, known, mask):
-        """(B, L, 4) --root-vel input: the frame-to-frame ground steps of x_t and of the known
-        path (0 where either frame is unknown), 0 on the first frame."""
+        """(B, L, 4) --root-vel input: the frame-to-frame ground steps of x_t (in its own
+        heading's frame with "body") and of the known path (0 where either frame is unknown),
+        0 on the first frame."""
         def steps(r):
             d = (r[:, 1:, :2] - r[:, :-1, :2]) / self.rv_std
             return torch.cat([torch.zeros_like(d[:, :1]), d], 1)
         m = mask[:, :, :2]
         both = torch.cat([torch.zeros_like(m[:, :1]), m[:, 1:] * m[:, :-1]], 1)
-        return torch.cat([steps(x_t), steps(known) * both], -1)
+        own = steps(x_t)
+        if self.rv_body:
+            own = self.turn(own * self.rv_std * self.root_std[0:2], x_t, -1.0) / self.body_step
+        return torch.cat([own, steps(known) * both], -1)
+
+    def turn(self, d, x, sign):
+        """Ground steps d (B, L, 2, metres) turned by sign x each frame's heading in x (B, L,
+        F normalised): -1 world -> that frame's body frame, +1 back (the rotation of
+        core.generate.representation.reframe)."""
+        sc = x[..., 3:5].float() * self.root_std[3:5] + self.root_mean[3:5]
+        sc = sc / torch.sqrt((sc ** 2).sum(-1, keepdim=True) + 1e-6)
+        s, c = sign * sc[..., :1], sc[..., 1:]
+        return torch.cat([c * d[..., :1] - s * d[..., 1:], s * d[..., :1] + c * d[..., 1:]], -1)
 
     def integrate_root(self, y, valid):
         """(B, L, F) from the head's (B, L, F + 2): the ground path as the running sum of the
-        predicted steps (fp32: a bfloat16 sum drifts), moved onto the mean over the valid
-        frames of the absolute head's path."""
-        v = y[..., self.F:].float() * self.rv_std
+        predicted steps (fp32: a bfloat16 sum drifts; "body": turned by the predicted
+        heading first), moved onto the mean over the valid frames of the absolute head's
+        path."""
+        if self.rv_body:
+            v = self.turn(y[..., self.F:].float() * self.body_step, y, 1.0) / self.root_std[0:2]
+        else:
+            v = y[..., self.F:].float() * self.rv_std
         v = torch.cat([torch.zeros_like(v[:, :1]), v[:, 1:]], 1)
         path = torch.cumsum(v, 1)
         w = valid[..., None]
@@ -668,16 +696,20 @@ def compiled(model, on):
     return torch.compile(model)
 
 
-def network_config(args, vel_std):
+def network_config(args, data):
     """CONFIG with the shape flags of this run (ablations: --downsample, --out-conv,
-    --v-param, --frame-head, --root-vel, which keeps the data's velocity spread vel_std)."""
+    --v-param, --frame-head, --root-vel, which keeps the Data's step spread and, for "body",
+    the ground position and heading's normalisation)."""
     cfg = dict(CONFIG, downsample=args.downsample, out_conv=args.out_conv)
     if args.v_param:
         cfg["v_param"] = True
     if args.frame_head:
         cfg["frame_head"] = args.frame_head
     if args.root_vel:
-        cfg["root_vel_std"] = [float(v) for v in vel_std[0:2]]
+        cfg["root_vel_std"] = [float(v) for v in data.vel_std[0:2]]
+    if args.root_vel == "body":
+        cfg["root_frame"] = "body"
+        cfg["root_norm"] = [[float(v) for v in a[0:5]] for a in (data.mean, data.std)]
     return cfg
 
 
@@ -711,7 +743,9 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         st = torch.load(stage.ckpt, weights_only=False)
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
         saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
-                 "frame_head": 0, "root_vel": False, **(st.get("recipe") or {})}
+                 "frame_head": 0, "root_vel": "", **(st.get("recipe") or {})}
+        if saved["root_vel"] is True:           # the first --root-vel runs' record
+            saved["root_vel"] = "world"
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
@@ -778,7 +812,7 @@ def train(args):
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     data = Data(args.cache, work, arm_mix=args.arm_mix, whole_donors=args.whole_donors)
-    cfg = network_config(args, data.vel_std)
+    cfg = network_config(args, data)
     model = Denoiser(cfg)
     ema = Denoiser(cfg)
     ema.load_state_dict(model.state_dict())
@@ -886,8 +920,10 @@ def main(argv=None):
                     help="the network predicts -v: x0 = sqrt(ab) x_t + sqrt(1 - ab) output")
     ap.add_argument("--frame-head", type=int, default=0,
                     help="width of a per-frame path around the tokens (0: none)")
-    ap.add_argument("--root-vel", action="store_true",
-                    help="the ground position also in and out as per-frame velocities")
+    ap.add_argument("--root-vel", nargs="?", const="world", default="",
+                    choices=("world", "body"),
+                    help="the ground position also in and out as per-frame steps, in the "
+                         "window's ground frame (world, the default) or each frame's heading's")
     ap.add_argument("--whole-donors", action="store_true",
                     help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
@@ -927,7 +963,7 @@ def time_steps(args):
             print(f"{name}: this CPU has no bf16 units")
             continue
         torch.manual_seed(SEED)
-        model = Denoiser(network_config(args, data.vel_std))
+        model = Denoiser(network_config(args, data))
         opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
         fwd = compiled(model, comp)
         times = []
@@ -946,7 +982,7 @@ def export_checkpoint(args):
     ckpt = args.checkpoint or work / ("checkpoint" + ("-nocomp" if args.no_composites else "")
                                       + ".pt")
     st = torch.load(ckpt, weights_only=False)
-    cfg = network_config(args, data.vel_std)
+    cfg = network_config(args, data)
     ema = Denoiser(cfg)
     ema.load_state_dict(st["ema"], strict=False)        # a stage-1 file has no filter
     cfg.update({"mean": data.mean.tolist(), "std": data.std.tolist(),
