@@ -3,7 +3,7 @@
     .venv-train/bin/python -m models.training.generator [--cache DIR] [--out models/generator]
         [--steps N] [--finetune-steps N] [--batch B] [--no-composites] [--no-compile] [--work DIR]
         [--fresh] [--arm-mix P] [--whole-donors] [--v-param] [--frame-head W]
-        [--root-vel [world|body]]
+        [--root-vel [off|world|body]]
 
 One network serves every use through conditioning (CondMDI / MaskControl style): an
 x0-predicting diffusion transformer over core.generate.representation features at 20 fps,
@@ -71,6 +71,7 @@ ARM_DONORS = ("wave-left-hand", "wave-right-hand", "wave-both-hands", "raise-up-
               "call")
 ARMS = ("left_arm", "right_arm")
 ARM_MIX = 0.0                       # --arm-mix: off (full run: compositional 0.93 -> 0.64)
+ROOT_VEL = "off"                    # --root-vel: off, world or body (ground steps, below)
 
 
 # ---- the network ---------------------------------------------------------------------------
@@ -125,7 +126,7 @@ class Denoiser(nn.Module):
         super().__init__()
         d, F_, k = cfg["width"], cfg["features"], cfg["downsample"]
         self.k, self.d, self.F = k, d, F_
-        # --root-vel (an ablation, off): the ground position also in and out as per-frame
+        # --root-vel world|body (an ablation, off by default, ROOT_VEL): the ground position also in and out as per-frame
         # steps (2 channels each way, in units of the data's step spread); the output path
         # is their running sum, placed where the absolute head's mean is. The absolute head
         # alone rebuilds the path short instead of copying it (tools/denoise_check.py: gain
@@ -705,7 +706,7 @@ def network_config(args, data):
         cfg["v_param"] = True
     if args.frame_head:
         cfg["frame_head"] = args.frame_head
-    if args.root_vel:
+    if args.root_vel != "off":
         cfg["root_vel_std"] = [float(v) for v in data.vel_std[0:2]]
     if args.root_vel == "body":
         cfg["root_frame"] = "body"
@@ -743,7 +744,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         st = torch.load(stage.ckpt, weights_only=False)
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
         saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
-                 "frame_head": 0, "root_vel": "", **(st.get("recipe") or {})}
+                 "frame_head": 0, "root_vel": "off", **(st.get("recipe") or {})}
         if saved["root_vel"] is True:           # the first --root-vel runs' record
             saved["root_vel"] = "world"
         if saved != recipe:
@@ -920,10 +921,11 @@ def main(argv=None):
                     help="the network predicts -v: x0 = sqrt(ab) x_t + sqrt(1 - ab) output")
     ap.add_argument("--frame-head", type=int, default=0,
                     help="width of a per-frame path around the tokens (0: none)")
-    ap.add_argument("--root-vel", nargs="?", const="world", default="",
-                    choices=("world", "body"),
+    ap.add_argument("--root-vel", nargs="?", const="world", default=ROOT_VEL,
+                    choices=("off", "world", "body"),
                     help="the ground position also in and out as per-frame steps, in the "
-                         "window's ground frame (world, the default) or each frame's heading's")
+                         "window's ground frame (world; the flag alone) or each frame's "
+                         "heading's (body); off: absolute only")
     ap.add_argument("--whole-donors", action="store_true",
                     help="composites no longer than their donor clips (no repeated donor)")
     ap.add_argument("--fresh", action="store_true", help="ignore a checkpoint, start over")
