@@ -126,14 +126,15 @@ class Denoiser(nn.Module):
         super().__init__()
         d, F_, k = cfg["width"], cfg["features"], cfg["downsample"]
         self.k, self.d, self.F = k, d, F_
-        # --root-vel world|body (an ablation, off by default, ROOT_VEL): the ground position also in and out as per-frame
-        # steps (2 channels each way, in units of the data's step spread); the output path
-        # is their running sum, placed where the absolute head's mean is. The absolute head
-        # alone rebuilds the path short instead of copying it (tools/denoise_check.py: gain
-        # 0.37 on the ground position it is shown). "world": steps in the window's ground
-        # frame; "body": x_t's and the output's steps in the frame of each frame's heading
-        # (forward / sideways, as HumanML3D's root velocity), turned by the predicted heading
-        # before the sum, so a turn's path follows the body (the known path's stay world).
+        # --root-vel world|body (an ablation, off by default, ROOT_VEL): the ground position
+        # also in and out as per-frame steps (2 channels each way, in units of the data's
+        # step spread); the output path is their running sum, placed where the absolute
+        # head's mean is. The absolute head alone rebuilds the path short instead of copying
+        # it (tools/denoise_check.py: gain 0.37 on the ground position it is shown). "world":
+        # steps in the window's ground frame; "body": x_t's and the output's steps in the
+        # frame of each frame's heading (forward / sideways, as HumanML3D's root velocity),
+        # turned by the predicted heading before the sum, so a turn's path follows the body
+        # (the known path's steps stay in the window's frame).
         rv = cfg.get("root_vel_std")
         self.rv = 2 if rv else 0
         self.rv_body = cfg.get("root_frame") == "body"
@@ -251,9 +252,11 @@ class Denoiser(nn.Module):
 
     def integrate_root(self, y, valid):
         """(B, L, F) from the head's (B, L, F + 2): the ground path as the running sum of the
-        predicted steps (fp32: a bfloat16 sum drifts; "body": turned by the predicted
-        heading first), moved onto the mean over the valid frames of the absolute head's
-        path."""
+        predicted steps ("body": turned by the predicted heading first), moved onto the mean
+        over the valid frames of the absolute head's path. The sum is fp32 (a bfloat16 sum
+        drifts), but under bfloat16 autocast its result is rounded back to the head's dtype
+        (a few cm on a long path, as the absolute head's own output): the world-form runs
+        were trained so; keeping it fp32 is the next thing to try."""
         if self.rv_body:
             v = self.turn(y[..., self.F:].float() * self.body_step, y, 1.0) / self.root_std[0:2]
         else:
@@ -261,7 +264,8 @@ class Denoiser(nn.Module):
         v = torch.cat([torch.zeros_like(v[:, :1]), v[:, 1:]], 1)
         path = torch.cumsum(v, 1)
         w = valid[..., None]
-        shift = ((y[..., :2].float() - path) * w).sum(1, keepdim=True) / w.sum(1, keepdim=True)
+        shift = (((y[..., :2].float() - path) * w).sum(1, keepdim=True)
+                 / w.sum(1, keepdim=True).clamp_min(1.0))
         return torch.cat([(path + shift).to(y.dtype), y[..., 2:self.F]], -1)
 
 
@@ -714,6 +718,13 @@ def network_config(args, data):
     return cfg
 
 
+def recorded_root_vel(recipe):
+    """A checkpoint recipe's --root-vel form: the first runs with the flag recorded it as a
+    bool (True: world), runs before it not at all (off)."""
+    v = recipe.get("root_vel", "off")
+    return {True: "world", False: "off"}.get(v, v)
+
+
 def _lr(base, step, steps, warmup):
     return base * min(1.0, (step + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * step / steps))
 
@@ -745,8 +756,7 @@ def run_stage(stage, model, ema, data, ab, args, index, start=None):
         # recorded since these were fixed: downsample 2, no arm mix, donors repeated
         saved = {"downsample": 2, "arm_mix": 0.0, "whole_donors": False, "v_param": False,
                  "frame_head": 0, "root_vel": "off", **(st.get("recipe") or {})}
-        if saved["root_vel"] is True:           # the first --root-vel runs' record
-            saved["root_vel"] = "world"
+        saved["root_vel"] = recorded_root_vel(saved)
         if saved != recipe:
             raise SystemExit(f"error: {stage.ckpt} is from another training recipe "
                              f"({st.get('recipe')}, this run: {recipe}); pass --fresh to "
@@ -943,6 +953,9 @@ def main(argv=None):
                  f"{CONFIG['window']} frames")
     if args.out_conv < 0 or (args.out_conv and args.out_conv % 2 == 0):
         ap.error(f"--out-conv {args.out_conv}: must be 0 or odd")
+    if args.v_param and args.root_vel == "body":
+        ap.error("--root-vel body turns the steps by the predicted heading, which --v-param's "
+                 "output is not")
     if args.export_only:
         return export_checkpoint(args)
     if args.time_steps:
@@ -984,6 +997,11 @@ def export_checkpoint(args):
     ckpt = args.checkpoint or work / ("checkpoint" + ("-nocomp" if args.no_composites else "")
                                       + ".pt")
     st = torch.load(ckpt, weights_only=False)
+    # world and body have the same shapes: a mismatch would load and export a wrong network
+    if "recipe" in st and recorded_root_vel(st["recipe"]) != args.root_vel:
+        raise SystemExit(f"error: {ckpt} was trained with --root-vel "
+                         f"{recorded_root_vel(st['recipe'])}; pass that instead of "
+                         f"{args.root_vel}")
     cfg = network_config(args, data)
     ema = Denoiser(cfg)
     ema.load_state_dict(st["ema"], strict=False)        # a stage-1 file has no filter
