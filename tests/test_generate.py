@@ -424,6 +424,50 @@ def test_a_foot_sliding_on_the_floor_after_its_contact_stays_planted(walk):
     assert step(held)[e - 4:e - 1].max() < 0.5 * step(free)[e - 4:e - 1].max()
 
 
+def _left_run_rolling_off(contacts, first):
+    """(start, heel up, stop) of the left foot's first contact run after `first` whose heel
+    lifts before its toe does."""
+    for s, e in contact_runs(contacts[:, 0] | contacts[:, 1]):
+        up = s + int(np.argmin(contacts[s:e, 0])) if not contacts[s:e, 0].all() else e
+        if s >= first and contacts[s, 0] and up < e - 2:
+            return s, up, e
+    raise AssertionError("no rolling-off run")
+
+
+def test_a_planted_foot_rolls_off_about_its_toe(walk):
+    m = walk.slice(0, 120)
+    contacts = m.foot_contacts()
+    s, up, e = _left_run_rolling_off(contacts, 5)
+    out = P.plant_feet(m, contacts, hold=0)
+    pos = out.positions()
+    ankle, toe = pos[:, JOINT_INDEX["left_ankle"]], pos[:, JOINT_INDEX["left_foot"]]
+    # heel down: the ankle keeps still; heel up: the toe keeps its ground spot, the heel rises
+    assert np.abs(ankle[s:up] - ankle[s]).max() < 1e-3
+    assert np.abs(toe[up - 1:e, :2] - toe[up - 1, :2]).max() < 1e-3
+    assert ankle[e - 1, 2] > ankle[up - 1, 2] + 0.01
+
+
+def test_between_contacts_a_foot_near_the_floor_moves_as_the_networks(walk):
+    m = walk.slice(0, 120)
+    contacts = m.foot_contacts(speed=0.1)    # runs that end with the toe still down
+    drift = m.copy()                         # the network's foot slides forward
+    drift.root_translation[:, 1] -= 0.2 * np.arange(120) / m.fps
+    out = P.plant_feet(drift, contacts, hold=0)
+    net, got = (x.positions()[:, JOINT_INDEX["left_foot"]] for x in (drift, out))
+    run = contact_runs(contacts[:, 0] | contacts[:, 1])
+    low = net[:, 2] < net[:, 2].min() + P.TOE_HOLD_HEIGHT
+    gaps = [f for (_, e0), (s1, _) in zip(run[:-1], run[1:]) for f in range(e0, s1)
+            if low[f] and low[f - 1]]
+    assert gaps                             # the toe leaves the floor band after its run ...
+    step = lambda p: np.diff(p[:, :2], axis=0)  # noqa: E731
+    # (3 mm: where the drift stretches the leg, IK reaches a little short)
+    assert np.abs(step(got)[np.array(gaps) - 1] - step(net)[np.array(gaps) - 1]).max() < 3e-3
+    # ... and in the air the foot still reaches the next run's spot: the shift moved
+    shift = got - net
+    assert max(np.abs(shift[s1] - shift[e0 - 1]).max()
+               for (_, e0), (s1, _) in zip(run[:-1], run[1:])) > 0.02
+
+
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():
     from core.motion import Motion
     from core.skeleton import REST_OFFSETS

@@ -1,11 +1,12 @@
 """Foot skate on paths the bench does not have: six curves at other speeds and with other
 wordings, two seeds each, for a trained generator folder.
 
-    .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2]
+    .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2] [--bench]
 
 Prints, per path, the skate ratio at 20 fps (core.metrics.skate_ratio: a toe within 2 cm of its
 lowest height moving more than 2.5 cm a frame), the largest distance of the pelvis from the
-path, and what the evaluator reads the legs as; then the mean skate. The bench's four paths are
+path, and what the evaluator reads the legs as; then the mean skate (with --bench, also the
+bench's own path tasks' mean skate at the same number of seeds). The bench's four paths are
 eight samples: a change to the feet is checked here before it is believed (BENCHMARKS.md).
 """
 import argparse
@@ -15,10 +16,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core import bench  # noqa: E402
 from core import metrics as M  # noqa: E402
 from core.dataset import TRAIN_FPS  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
 from core.generate import Request, generate  # noqa: E402
+from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.trajectory import sample_path  # noqa: E402
 
@@ -42,6 +45,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--bench", action="store_true",
+                    help="also the bench's own path tasks, at seeds 0, 100, ...")
     args = ap.parse_args(argv)
     model, ev = get_model(args.model), get_evaluator()
     skates = []
@@ -57,6 +62,12 @@ def main(argv=None):
         print(f"{name:24} skate {' '.join(f'{v:.3f}' for v in sk)}  path error {err:.4f} m  "
               f"legs {', '.join(legs)}", flush=True)
     print(f"mean skate {np.mean(skates):.4f} over {len(skates)} samples")
+    if args.bench:                           # the suite's own path tasks, same seeds
+        tasks = [t for t in bench.suite() if t.get("trajectory")]
+        ms = [generate(task_request(t, 100 * s), model=model)[0]
+              for t in tasks for s in range(args.seeds)]
+        sk = np.mean([M.skate_ratio(m, TRAIN_FPS) for m in ms])
+        print(f"bench path tasks: mean skate {sk:.4f} over {len(ms)} samples (seeds 0, 100, ...)")
 
 
 if __name__ == "__main__":

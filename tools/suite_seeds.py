@@ -5,7 +5,8 @@
 `make bench` scores each suite prompt at seed 0, and some kinds are small (compositional: 14
 expectations, per-part 13, trajectory 4), so one flipped arm moves a row by 0.07 to 0.25. This
 repeats the chosen kinds at seeds 0, 100, 200, ... and prints each kind's accuracy over all of
-them (expectations pooled, as the bench pools them), for any bench generator.
+them (expectations pooled, as the bench pools them), for any bench generator; with the
+content kind, the content class's accuracy too (the bench's "content acc" column).
 """
 import argparse
 import sys
@@ -33,11 +34,15 @@ def main(argv=None):
     if not tasks:
         raise SystemExit(f"error: no suite task of kind {args.kinds} (kinds: {KINDS}, content)")
     hits = {k: [] for k in kinds}
+    classes = {"content class": []}                   # the bench's "content acc"
     for seed in range(0, 100 * args.seeds, 100):
         preds = ev.classify([gen(t, seed) for t in tasks])
         for pred, t in zip(preds, tasks):
             hits[t["kind"]] += [pred[k] == v for k, v in t["expect"].items() if k in bench.GROUPS]
-    line = "  ".join(f"{k} {np.mean(v):.3f} ({len(v)})" for k, v in hits.items() if v)
+            if "content" in t["expect"]:
+                classes["content class"].append(pred["content"] == t["expect"]["content"])
+    line = "  ".join(f"{k} {np.mean(v):.3f} ({len(v)})" for k, v in {**hits, **classes}.items()
+                     if v)
     print(f"{getattr(gen, 'name', args.generator)}, {args.seeds} seeds: {line}")
     return 0
 

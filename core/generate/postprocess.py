@@ -3,9 +3,10 @@
 Known values are never left to the network: `paste_edit`, `follow_path` and `hit_keyframes`
 write them exactly (the base bit for bit outside an edit, the path's positions and headings,
 the keyed poses) and spread the difference over the frames next to them, so the seam into
-known frames stays smooth. `plant_feet` locks feet during predicted contacts with two-bone leg
-IK; it changes only leg rotations, and only of legs that are free. `root_from_feet` re-walks a
-free motion's ground path along its planted feet (only where no path, base or key holds it).
+known frames stays smooth. `plant_feet` plants feet during predicted contacts (heel still, then
+rolling off about the toe) with two-bone leg IK; it changes only leg rotations, and only of
+legs that are free. `root_from_feet` re-walks a free motion's ground path along its planted
+feet (only where no path, base or key holds it).
 """
 import numpy as np
 
@@ -202,37 +203,73 @@ def hold_while_low(contact, toe_height, height=TOE_HOLD_HEIGHT):
     return out
 
 
-def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), ease=3, hold=TOE_HOLD_HEIGHT):
-    """Lock each free leg's ankle during its contact runs (contacts (T, 4): left ankle, left
+def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_HEIGHT):
+    """Plant each free leg's foot during its contact runs (contacts (T, 4): left ankle, left
     toe, right ankle, right toe), each run held on while the toe stays within `hold` m of its
-    lowest (hold_while_low; 0: no hold), at the run's mean position, eased in and out over
-    `ease` frames, by two-bone IK on hip and knee; the foot keeps its world orientation."""
+    lowest (hold_while_low; 0: no hold), by two-bone IK on hip and knee on every frame; the
+    foot keeps its world orientation. In a run the ankle keeps still while the heel is down,
+    then the foot rolls off about its toe (_planted_ankle). Between runs the ankle's shift
+    from the network's changes only while the toe is off the floor (_fill_between)."""
     out = motion.copy()
-    T = motion.num_frames
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
         hip, knee, ankle, toe, cols = LEGS[leg]
-        c = contacts[:, cols[0]] | contacts[:, cols[1]]
+        a_net, toe_z = pos[:, JOINT_INDEX[ankle]], pos[:, JOINT_INDEX[toe], 2]
+        foot = pos[:, JOINT_INDEX[toe]] - a_net          # ankle to toe, in world
+        heel = contacts[:, cols[0]]
+        c = heel | contacts[:, cols[1]]
         if hold:
-            c = hold_while_low(c, pos[:, JOINT_INDEX[toe], 2], hold)
-        a_net = pos[:, JOINT_INDEX[ankle]]
-        target = a_net.copy()
-        weight = np.zeros(T)
-        for s, e in contact_runs(c, shortest=1):
-            if e - s < 2:
-                continue
-            lock = a_net[s:e].mean(0)
-            lo, hi = max(0, s - ease), min(T, e + ease)
-            for f in range(lo, hi):
-                w = 1.0 if s <= f < e else 1.0 - (min(abs(f - s), abs(f - (e - 1))) / (ease + 1))
-                if w > weight[f]:
-                    weight[f] = w
-                    target[f] = w * lock + (1 - w) * a_net[f]
-        on = weight > 0
-        if on.any():
-            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                               target, on, pos[on], g[on])
+            c = hold_while_low(c, toe_z, hold)
+        runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
+        if not runs:
+            continue
+        shift = np.full_like(a_net, np.nan)
+        for s, e in runs:
+            shift[s:e] = _planted_ankle(a_net[s:e], foot[s:e], heel[s:e]) - a_net[s:e]
+        air = np.maximum(toe_z - toe_z.min() - TOE_HOLD_HEIGHT, 0.0)
+        target = a_net + _fill_between(shift, runs, air)
+        out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
+                           target, np.ones(len(target), dtype=bool), pos, g)
+    return out
+
+
+def _planted_ankle(ankle, foot, heel):
+    """(n, 3) ankle targets over one contact run from the network's ankle, foot (ankle to
+    toe) and heel contact. Heel down: the flat frames' mean ankle. Heel up: the foot rolls
+    about its toe, which keeps its ground spot where the nearest flat frame put it, the
+    ankle's height the network's (offset to meet that flat frame), so the heel rises as the
+    network lifts it. (Locking the ankle there swung the toe along the floor: most of the
+    skate left, tools/skate_check.py; pinning the toe's height too made the toe dip below
+    the floor it stands on.) No flat frame: the toe's mean ground spot."""
+    roll = ankle.copy()
+    flat = np.flatnonzero(heel)
+    if not len(flat):
+        roll[:, :2] = (ankle + foot)[:, :2].mean(0) - foot[:, :2]
+        return roll
+    spot = ankle[flat].mean(0)
+    near = flat[np.abs(np.arange(len(ankle))[:, None] - flat[None]).argmin(1)]
+    roll[:, :2] = spot[:2] + foot[near, :2] - foot[:, :2]
+    roll[:, 2] += spot[2] - ankle[near, 2]
+    return np.where(heel[:, None], spot, roll)
+
+
+def _fill_between(shift, runs, air):
+    """(T, 3) shifts known on the runs' frames, filled in between: from one run's last shift
+    to the next run's first, changing in proportion to `air` (T,), how far the toe is above
+    the floor band (eased over the gap when it never leaves it), so a toe near the floor moves
+    as the network's does; held before the first run and after the last."""
+    out = shift.copy()
+    out[:runs[0][0]] = shift[runs[0][0]]
+    out[runs[-1][1]:] = shift[runs[-1][1] - 1]
+    for (_, e0), (s1, _) in zip(runs[:-1], runs[1:]):
+        up = air[e0:s1]
+        if up.sum() > 1e-4:
+            w = np.cumsum(up) / up.sum()
+        else:
+            x = np.arange(1, s1 - e0 + 1) / (s1 - e0 + 1)
+            w = x * x * (3 - 2 * x)
+        out[e0:s1] = (1 - w[:, None]) * shift[e0 - 1] + w[:, None] * shift[s1]
     return out
 
 
