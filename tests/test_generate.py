@@ -274,6 +274,23 @@ def test_path_is_followed_exactly():
     assert c["avg_err_m"] < 1e-9 and c["facing_err_max_deg"] < 1e-6
 
 
+def test_on_a_path_a_planted_heel_keeps_still(monkeypatch):
+    seen = {}
+    plant = P.plant_feet
+    monkeypatch.setattr(P, "plant_feet", lambda m, c, *a, **k: (seen.setdefault("c", c),
+                                                                   plant(m, c, *a, **k))[1])
+    traj = {"points": [[0, 0], [1.0, -2.0], [0, -4.0], [-1.0, -6.0]]}
+    m = gen(text="a person walks", seconds=6.0, trajectory=traj)[0]
+    assert M.control_metrics(m, traj)["avg_err_m"] < 1e-9
+    pos, c = m.positions(), seen["c"]
+    for col, ankle in ((0, "left_ankle"), (2, "right_ankle")):
+        down = c[1:, col] & c[:-1, col]
+        step = np.linalg.norm(np.diff(pos[:, JOINT_INDEX[ankle], :2], axis=0), axis=-1)
+        # the path is laid before the feet are planted (planted first, the path dragged
+        # them: up to 12 cm a frame)
+        assert down.sum() > 30 and step[down].max() < 0.005
+
+
 def test_keyframes_are_hit_exactly(walk):
     idx = [0, 45, 89]
     keys = walk.slice(0, 3)

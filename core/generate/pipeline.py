@@ -260,12 +260,12 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
         free_legs = [p for p in free_legs if p in req.edit["parts"]]
     elif req.keyframes is None:
         out = out.grounded()
+    if path is not None:             # before the feet, which then stay planted on the path
+        out = P.follow_path(out, path[0], path[1])
     if free_legs and req.keyframes is None:
         out = P.plant_feet(out, contacts, free_legs)
     if req.loop:                     # after the feet: the loop's seam is what must be exact
         out = P.close_loop(P.close_loop(out))
-    if path is not None:
-        out = P.follow_path(out, path[0], path[1])
     if req.keyframes is not None:
         out = P.hit_keyframes(out, req.keyframes["motion"], req.keyframes["frames"])
     if base is not None:
