@@ -218,6 +218,47 @@ def test_two_sides_told_the_same_action_are_said_as_both(left, right, both):
     assert compose.both_sides({"left_arm": left}) == {"left_arm": left}
 
 
+WALKING = {"left_leg": "walks forward", "right_leg": "walks forward"}
+
+
+@pytest.mark.parametrize("parts, later", [
+    ({"left_arm": "waves the left hand", "right_arm": "raises the right hand"}, ["right_arm"]),
+    ({"left_arm": "lifts the left arm", "right_arm": "waves hello", **WALKING}, ["right_arm"]),
+    ({"left_arm": "raises the left hand", "right_arm": "raises the right hand"}, []),  # both
+    ({"left_arm": "hangs relaxed at the side", "right_arm": "waves the right hand", **WALKING},
+     ["left_arm"]),
+    ({"right_arm": "keeps the right arm down", "trajectory": "moves forward"}, ["right_arm"]),
+    ({"left_arm": "hangs relaxed at the side", "right_arm": "hangs relaxed at the side",
+      "left_leg": "runs", "right_leg": "runs"}, ["left_arm", "right_arm"]),
+    ({"left_arm": "hangs relaxed at the side", "right_arm": "waves the right hand",
+      "left_leg": "stands still", "right_leg": "stands still"}, []),     # standing: the data's
+    ({"left_arm": "waves the left hand", **WALKING}, []),
+])
+def test_arms_no_sample_shows_beside_the_rest_come_afterwards(parts, later):
+    from core.generate import compose
+    assert compose.later_arms(Request(parts=parts).validated()[0]) == later
+    # never for text requests or loops (an edit of every frame would undo the loop)
+    assert compose.later_arms(Request(text="a person walks", parts=parts).validated()[0]) == []
+    assert compose.later_arms(Request(parts=parts, loop=True).validated()[0]) == []
+
+
+def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
+    parts = {"right_arm": "raises the right hand", "left_arm": "hangs relaxed at the side",
+             **WALKING}
+    first = {k: v for k, v in parts.items() if k != "left_arm"}
+    a, b = gen(parts=parts, seconds=4.0, variations=2)
+    ref = gen(parts=first, seconds=4.0, variations=2)
+    arm = PART_INDICES["left_arm"]
+    rest = [j for j in range(22) if j not in arm]
+    for m, r in zip((a, b), ref):
+        assert np.array_equal(m.rotations[:, rest], r.rotations[:, rest])
+        assert np.array_equal(m.root_translation, r.root_translation)
+        assert np.abs(m.rotations[:, arm] - r.rotations[:, arm]).max() > 0.05
+        assert m.meta["arms_later"] == ["left_arm"]
+        assert m.meta["parts"]["left_arm"] == "hangs relaxed at the side"
+    assert not np.array_equal(a.rotations, b.rotations)         # each variation its own
+
+
 def test_a_said_turn_keeps_the_style_as_an_adjective():
     from core.generate import compose
     (p,) = compose.plan(Request(text="a person walks forward and turns left tiredly").validated()[0])

@@ -1,7 +1,7 @@
 """Part-only requests (no global text) scored by the evaluators, at several guidance scales.
 
     .venv/bin/python tools/part_only_check.py [--guidance 2.5 4] [--model DIR]
-        [--second-set | --mixed-arms] [--seeds 3]
+        [--second-set | --mixed-arms | --mixed-arms-other] [--seeds 3]
 
 A held-out set written for the question "does a higher guidance help requests that carry
 only part texts?" (the bench's per-part row has two tasks); 10 requests x 3 seeds, 6 s each.
@@ -9,7 +9,9 @@ Prints the part accuracy per scale and per evaluator head. --second-set: ten oth
 other words, written before the seventh session's composition change was scored on them (the
 first set had been looked at while making it). --mixed-arms: five requests no training sample
 shows (two arms told different actions, with and without a walk; a walk or run with one arm
-told to hang), for the composites of `--arm-mix`.
+told to hang), for the composites of `--arm-mix` and the arms generated afterwards
+(core.generate.compose.later_arms); --mixed-arms-other: five more in other words, written
+before that composition was scored on them.
 """
 import argparse
 import sys
@@ -78,6 +80,25 @@ MIXED = [
      {"left_arm": "raise", "right_arm": "wave", "locomotion": "walk"}),
 ]
 
+# Mixed arms in other words, written before the two-pass composition was scored on them
+# (tenth session): the set above was looked at while making it.
+MIXED_OTHER = [
+    ({"left_arm": "lifts the left arm up high", "right_arm": "waves hello with the right hand"},
+     {"left_arm": "raise", "right_arm": "wave"}),
+    ({"right_arm": "waves the right hand", "left_arm": "keeps the left arm down",
+      "left_leg": "strolls forward", "right_leg": "strolls forward"},
+     {"right_arm": "wave", "left_arm": "idle", "locomotion": "walk"}),
+    ({"left_arm": "raises the left hand", "right_arm": "hangs relaxed at the side",
+      "left_leg": "jogs forward", "right_leg": "jogs forward"},
+     {"left_arm": "raise", "right_arm": "idle", "locomotion": "run"}),
+    ({"right_arm": "raises the right hand", "left_arm": "waves the left hand",
+      "trajectory": "moves forward"},
+     {"left_arm": "wave", "right_arm": "raise", "locomotion": "walk"}),
+    ({"left_arm": "waves the left hand", "right_arm": "lifts the right arm",
+      "left_leg": "stands still", "right_leg": "stands still"},
+     {"left_arm": "wave", "right_arm": "raise", "locomotion": "stand"}),
+]
+
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -86,11 +107,14 @@ def main(argv=None):
     which = ap.add_mutually_exclusive_group()
     which.add_argument("--second-set", action="store_true", help="the second held-out set")
     which.add_argument("--mixed-arms", action="store_true", help="the mixed-arms set")
+    which.add_argument("--mixed-arms-other", action="store_true",
+                       help="the mixed-arms set in other words")
     ap.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per request")
     args = ap.parse_args(argv)
     ev = get_evaluator()
     model = get_model(args.model)
-    cases = SECOND if args.second_set else MIXED if args.mixed_arms else CASES
+    cases = (SECOND if args.second_set else MIXED if args.mixed_arms
+             else MIXED_OTHER if args.mixed_arms_other else CASES)
     for g in args.guidance:
         print(g, score(ev, g, model, cases, args.seeds))
 

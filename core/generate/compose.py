@@ -69,6 +69,39 @@ def both_sides(parts):
     return out
 
 
+ARMS = ("left_arm", "right_arm")
+
+
+def later_arms(request):
+    """The arms of a part-text request that no training sample shows beside the rest, to be
+    generated afterwards as a regional edit of every frame (pipeline): two arms told
+    different actions (the right one later), or an arm told to hang while the legs move (a
+    walk's arms swing in every clip of one). Generated together, the first read as the
+    other's action and the second stood still (`tools/part_only_check.py --mixed-arms`,
+    BENCHMARKS.md). None for text requests, edits, keyframes and loops (an edit of every frame
+    would move their known values)."""
+    if request.text or request.edit is not None or request.keyframes is not None or request.loop:
+        return []
+    given = both_sides(request.parts)
+    moving = {k for k, t in given.items() if not _idle(k, t)}
+    arms = [k for k in ARMS if k in given]
+    if len(arms) == 2 and set(arms) <= moving and given[arms[0]] != given[arms[1]]:
+        return ["right_arm"]
+    if moving & set(LEGS):
+        return [k for k in arms if k not in moving]
+    return []
+
+
+def _idle(part, text):
+    """Whether a part text says the part does nothing: its idle text, or a phrase the
+    decomposer reads as idle on every part ("keeps the left arm down")."""
+    from ..text.decompose import decompose
+    if text == V.IDLE[part]:
+        return True
+    periods = decompose(f"a person {text}")["periods"]
+    return len(periods) == 1 and all(t == V.IDLE[k] for k, t in periods[0]["parts"].items())
+
+
 # The order a sentence names the parts in, legs first as the data's composite captions do
 # ("a person walks forward and waves the right hand"); the trajectory only when no leg moves.
 SENTENCE_ORDER = ("left_leg", "right_leg", "torso", "head", "left_arm", "right_arm")

@@ -10,6 +10,7 @@ at the model's rate (core.generate.representation), in one ground frame:
   previous window's tail as known frames (re-expressed in the window's own start frame).
 Post-processing then writes the known values exactly at the output rate.
 """
+import dataclasses
 import time
 
 import numpy as np
@@ -54,6 +55,9 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     t0 = time.perf_counter()
     req, n_out = request.validated()
     model = model or get_model()
+    later = compose.later_arms(req) if init is None else []
+    if later:
+        return _arms_later(req, later, progress, model)
     fps_m, fps_out = model.fps, float(req.fps)
     # model frames covering the output's duration (resampled down to n_out afterwards)
     L = max(2, int(np.ceil((n_out - 1) * fps_m / fps_out - 1e-9)) + 1)
@@ -95,6 +99,34 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
         m.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1, "post": t3 - t2}
     _report(progress, 1.0, "done")
     return out
+
+
+def _arms_later(req, later, progress, model):
+    """A part-text request whose arms `later` (compose.later_arms) no training sample shows
+    beside its other parts: those parts first, then the arms as a regional edit of every
+    frame of each variation, with their texts and the variation's seed."""
+    first = dataclasses.replace(req, parts={k: t for k, t in req.parts.items()
+                                            if k not in later})
+    bases = generate(first, _scaled(progress, 0.0, 0.5), model)
+    out = []
+    for k, base in enumerate(bases):
+        edit = Request(parts={p: req.parts[p] for p in later}, style=req.style,
+                       seed=req.seed + k, guidance=req.guidance, steps=req.steps,
+                       preset=req.preset,
+                       edit={"base": base, "parts": later, "frames": (0, base.num_frames)})
+        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases))
+        m = generate(edit, part, model)[0]
+        m.meta = dict(base.meta, parts=dict(base.meta["parts"] or {}, **edit.parts),
+                      arms_later=later, timing=m.meta["timing"])
+        out.append(m)
+    return out
+
+
+def _scaled(progress, a, b):
+    """A progress callback for the share [a, b] of the whole (it still cancels)."""
+    if progress is None:
+        return None
+    return lambda frac, message: progress(a + (b - a) * frac, message)
 
 
 def _report(progress, frac, message):
