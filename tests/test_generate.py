@@ -233,6 +233,9 @@ WALKING = {"left_leg": "walks forward", "right_leg": "walks forward"}
     ({"left_arm": "hangs relaxed at the side", "right_arm": "waves the right hand",
       "left_leg": "stands still", "right_leg": "stands still"}, []),     # standing: the data's
     ({"left_arm": "waves the left hand", **WALKING}, []),
+    # the same action in other words is no conflict
+    ({"left_arm": "waves with the left hand", "right_arm": "waves"}, []),
+    ({"left_arm": "lifts the left arm", "right_arm": "raises the right arm"}, []),
 ])
 def test_arms_no_sample_shows_beside_the_rest_come_afterwards(parts, later):
     from core.generate import compose
@@ -330,6 +333,27 @@ def test_on_a_path_a_planted_heel_keeps_still(monkeypatch):
         # the path is laid before the feet are planted (planted first, the path dragged
         # them: up to 12 cm a frame)
         assert down.sum() > 30 and step[down].max() < 0.005
+
+
+def test_a_looped_path_keeps_the_paths_heading():
+    traj = {"points": [[0, 0], [0, -4], [3, -6]], "facing": "path"}
+    m = gen(text="a person walks", seconds=6.0, trajectory=traj, loop=True)[0]
+    c = M.control_metrics(m, traj)
+    assert c["avg_err_m"] < 1e-9 and c["facing_err_max_deg"] < 1e-6
+
+
+def test_a_60_s_motion_at_any_rate_can_be_edited():
+    from core.motion import Motion
+    from core.skeleton import REST_OFFSETS
+    fps = 23.976
+    n = int(round(60 * fps))                 # what a 60 s request gets: 60.02 s
+    still = lambda n: Motion(fps, np.tile([0.0, 0.0, 0.96], (n, 1)),  # noqa: E731
+                             np.tile([1.0, 0.0, 0.0, 0.0], (n, 22, 1)), REST_OFFSETS.copy())
+    edit = lambda n: Request(text="waves", edit={"base": still(n), "parts": ["left_arm"],  # noqa
+                                                 "frames": (0, n)})
+    edit(n).validated()
+    with pytest.raises(MotionError, match="at most 60 s"):
+        edit(n + 1).validated()
 
 
 def test_keyframes_are_hit_exactly(walk):
@@ -520,10 +544,13 @@ def test_between_contacts_a_foot_near_the_floor_moves_as_the_networks(walk):
     step = lambda p: np.diff(p[:, :2], axis=0)  # noqa: E731
     # (3 mm: where the drift stretches the leg, IK reaches a little short)
     assert np.abs(step(got)[np.array(gaps) - 1] - step(net)[np.array(gaps) - 1]).max() < 3e-3
-    # ... and in the air the foot still reaches the next run's spot: the shift moved
+    # ... and in the air the foot still reaches the next run's spot: the shift moved, and
+    # not in a jump onto the next run (its first frame steps as the network's, within 3 mm)
     shift = got - net
-    assert max(np.abs(shift[s1] - shift[e0 - 1]).max()
-               for (_, e0), (s1, _) in zip(run[:-1], run[1:])) > 0.02
+    pairs = list(zip(run[:-1], run[1:]))
+    assert max(np.abs(shift[s1] - shift[e0 - 1]).max() for (_, e0), (s1, _) in pairs) > 0.02
+    assert max(np.abs(step(got)[s1 - 1] - step(net)[s1 - 1]).max()
+               for (_, e0), (s1, _) in pairs) < 3e-3
 
 
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():

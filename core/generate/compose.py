@@ -85,11 +85,21 @@ def later_arms(request):
     given = both_sides(request.parts)
     moving = {k for k, t in given.items() if not _idle(k, t)}
     arms = [k for k in ARMS if k in given]
-    if len(arms) == 2 and set(arms) <= moving and given[arms[0]] != given[arms[1]]:
+    if len(arms) == 2 and set(arms) <= moving and len({_arm_action(given[k]) for k in arms}) == 2:
         return ["right_arm"]
     if moving & set(LEGS):
         return [k for k in arms if k not in moving]
     return []
+
+
+def _arm_action(text):
+    """An arm text's action whatever its words and side, as the decomposer says it with the
+    side left out ("waves with the left hand" and "waves" both: "waves the hand")."""
+    from ..text.decompose import decompose
+    periods = decompose(f"a person {text}")["periods"]
+    said = [periods[0]["parts"][k] for k in ARMS if periods[0]["parts"][k] != V.IDLE[k]]
+    action = said[0] if len(periods) == 1 and said else text
+    return " ".join(w for w in action.split() if w not in ("left", "right", "both"))
 
 
 def _idle(part, text):

@@ -114,19 +114,23 @@ def _arms_later(req, later, progress, model):
                        seed=req.seed + k, guidance=req.guidance, steps=req.steps,
                        preset=req.preset,
                        edit={"base": base, "parts": later, "frames": (0, base.num_frames)})
-        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases))
+        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
+                       " and ".join(p.replace("_", " ") for p in later))
         m = generate(edit, part, model)[0]
-        m.meta = dict(base.meta, parts=dict(base.meta["parts"] or {}, **edit.parts),
-                      arms_later=later, timing=m.meta["timing"])
+        said = lambda parts: None if parts is None else dict(parts, **edit.parts)  # noqa: E731
+        m.meta = dict(base.meta, parts=said(base.meta["parts"]), arms_later=later,
+                      periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
+                      timing={k: v + m.meta["timing"][k] for k, v in base.meta["timing"].items()})
         out.append(m)
     return out
 
 
-def _scaled(progress, a, b):
-    """A progress callback for the share [a, b] of the whole (it still cancels)."""
+def _scaled(progress, a, b, what="the other parts"):
+    """A progress callback for the share [a, b] of the whole, its messages naming the pass
+    (it still cancels)."""
     if progress is None:
         return None
-    return lambda frac, message: progress(a + (b - a) * frac, message)
+    return lambda frac, message: progress(a + (b - a) * frac, f"{what}: {message}")
 
 
 def _report(progress, frac, message):
@@ -298,6 +302,8 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
         out = P.plant_feet(out, contacts, free_legs)
     if req.loop:                     # after the feet: the loop's seam is what must be exact
         out = P.close_loop(P.close_loop(out))
+        if path is not None:         # the loop spread a heading change: the path's again
+            out = P.follow_path(out, path[0], path[1])
     if req.keyframes is not None:
         out = P.hit_keyframes(out, req.keyframes["motion"], req.keyframes["frames"])
     if base is not None:

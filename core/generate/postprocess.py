@@ -34,6 +34,10 @@ LEGS = {"left_leg": ("left_hip", "left_knee", "left_ankle", "left_foot", (0, 1))
 # height: the network's contacts often end before the toe leaves the floor, and the released
 # foot then slid along it (tools/skate_check.py: skate frames by where they fall).
 TOE_HOLD_HEIGHT = 0.02
+# m a frame: the least a gap frame counts as "in the air" (_fill_between): 0.3 mm, a toe just
+# above the floor band does not move the whole shift in one frame (1 mm: held-out path skate
+# 0.054 -> 0.062, tools/path_check.py --seeds 4)
+AIR_FLOOR = 0.0003
 
 
 def smooth_features(x, sigmas=None):
@@ -248,27 +252,27 @@ def _planted_ankle(ankle, foot, heel):
         roll[:, :2] = (ankle + foot)[:, :2].mean(0) - foot[:, :2]
         return roll
     spot = ankle[flat].mean(0)
-    near = flat[np.abs(np.arange(len(ankle))[:, None] - flat[None]).argmin(1)]
-    roll[:, :2] = spot[:2] + foot[near, :2] - foot[:, :2]
-    roll[:, 2] += spot[2] - ankle[near, 2]
+    # the flat foot and ankle height the toe rolls from: the nearest flat frame's before and
+    # after the flat frames, in between (the heel lifted and put down again) interpolated
+    f = np.arange(len(ankle))
+    ref = np.stack([np.interp(f, flat, foot[flat, i]) for i in range(2)], 1)
+    roll[:, :2] = spot[:2] + ref - foot[:, :2]
+    roll[:, 2] += spot[2] - np.interp(f, flat, ankle[flat, 2])
     return np.where(heel[:, None], spot, roll)
 
 
 def _fill_between(shift, runs, air):
     """(T, 3) shifts known on the runs' frames, filled in between: from one run's last shift
     to the next run's first, changing in proportion to `air` (T,), how far the toe is above
-    the floor band (eased over the gap when it never leaves it), so a toe near the floor moves
-    as the network's does; held before the first run and after the last."""
+    the floor band, so a toe near the floor moves as the network's does (AIR_FLOOR a frame
+    besides, so a toe that barely leaves the band does not move it all in one frame); held
+    before the first run and after the last."""
     out = shift.copy()
     out[:runs[0][0]] = shift[runs[0][0]]
     out[runs[-1][1]:] = shift[runs[-1][1] - 1]
     for (_, e0), (s1, _) in zip(runs[:-1], runs[1:]):
-        up = air[e0:s1]
-        if up.sum() > 1e-4:
-            w = np.cumsum(up) / up.sum()
-        else:
-            x = np.arange(1, s1 - e0 + 1) / (s1 - e0 + 1)
-            w = x * x * (3 - 2 * x)
+        up = air[e0:s1] + AIR_FLOOR
+        w = np.cumsum(up) / (up.sum() + AIR_FLOOR)       # (the next run's frame: 1)
         out[e0:s1] = (1 - w[:, None]) * shift[e0 - 1] + w[:, None] * shift[s1]
     return out
 

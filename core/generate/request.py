@@ -135,7 +135,7 @@ def _edit(edit):
     if not 0 <= start < stop <= T:
         raise MotionError(f"edit frames {start}:{stop} are empty or outside the base "
                           f"(0:{T}, half-open)")
-    if base.seconds > MAX_SECONDS:
+    if T > round(MAX_SECONDS * base.fps):        # as many frames as a 60 s request gets
         raise MotionError(f"edit base is {base.seconds:.1f} s long; at most {MAX_SECONDS:g} s")
     return {"base": base, "parts": [p for p in PARTS if p in parts], "frames": (start, stop)}
 
