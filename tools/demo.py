@@ -15,6 +15,7 @@ in), a contact sheet PNG and a .blend in --out/NAME/; --out/index.html (the gall
     left-hand   "a person raises the left hand": the character's left is blue, right orange
     tired       "a tired man walks forward slowly", the legs told apart from the arms
     parts-only  part texts and no sentence: the legs walk forward, the left arm waves
+    mixed-arms  the same, and the right arm raises (no clip has it: the right arm afterwards)
 A second run skips what is done (--force redoes). Exit status as the batch's.
 """
 import argparse
@@ -42,6 +43,9 @@ JOBS = [
     {"name": "parts-only", "prompt": "", "seconds": 6,
      "parts": {"left_leg": "walks forward", "right_leg": "walks forward",
                "left_arm": "waves the left hand"}},
+    {"name": "mixed-arms", "prompt": "", "seconds": 6,
+     "parts": {"left_leg": "walks forward", "right_leg": "walks forward",
+               "left_arm": "waves the left hand", "right_arm": "raises the right hand"}},
 ]
 
 
