@@ -262,6 +262,37 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     assert not np.array_equal(a.rotations, b.rotations)         # each variation its own
 
 
+@pytest.mark.parametrize("text, end", [
+    ("a person walks backwards", (0.0, 5.4)),
+    ("a man walks backward slowly", (0.0, 5.4)),
+    ("a person walks sideways to the left tiredly", (5.4, 0.0)),     # the side in the text
+    ("someone steps sideways to the right", (-5.4, 0.0)),
+    ("someone steps to the right", None),                # a side without "sideways"
+    ("a person walks forward", None), ("a person walks forward and turns left", None),
+    ("a person runs backwards", None),                   # no data of it: left to the network
+    ("a person walks backwards, then waves", None),      # two periods
+    ("a person waves the left hand", None)])
+def test_a_lone_backward_or_sideways_walk_implies_its_path(text, end):
+    from core.generate import compose
+    req = Request(text=text, seconds=6.0).validated()[0]
+    path = compose.implied_path(req, compose.plan(req))
+    assert (path and tuple(path["points"][-1])) == (end and tuple(end))
+    if path:
+        assert path["facing"] == 0.0 and path["points"][0] == [0.0, 0.0]
+        held = Request(text=text, seconds=6.0, trajectory={"points": [[0, 0], [1, 0]]})
+        assert compose.implied_path(held.validated()[0], compose.plan(req)) is None
+
+
+def test_walking_backwards_goes_backwards_facing_forward():
+    m = gen(text="a person walks backwards", seconds=4.0)[0]
+    assert m.meta["implied_path"]["points"][-1] == [0.0, 3.6]
+    root = m.root_translation
+    assert root[-1, 1] - root[0, 1] == pytest.approx(3.6, abs=1e-6)        # +Y: behind it
+    assert np.abs(root[:, 0]).max() < 1e-9
+    # it faces -Y throughout (the pelvis' heading the path's, 0)
+    assert M.control_metrics(m, m.meta["implied_path"])["facing_err_max_deg"] < 1e-6
+
+
 def test_a_said_turn_keeps_the_style_as_an_adjective():
     from core.generate import compose
     (p,) = compose.plan(Request(text="a person walks forward and turns left tiredly").validated()[0])

@@ -102,6 +102,45 @@ def _arm_action(text):
     return " ".join(w for w in action.split() if w not in ("left", "right", "both"))
 
 
+# A lone walk backward or sideways is walked along a straight path, facing forward: the data
+# has few clips of them (22 training files each) and the network alone mostly turns or walks
+# forward ("walks sideways to the left": a right turn in 3 of 4 seeds, BENCHMARKS.md); shown
+# the path, as in path following, it steps that way. Speed: the training clips' median ground
+# speed (walk-back 0.86 m/s, walk-left / walk-right 0.98).
+IMPLIED_SPEED = 0.9
+# ground directions (x, y) in the request's frame, facing -Y: the character's left is +X
+IMPLIED_DIRECTIONS = {"backward": (0.0, 1.0), "backwards": (0.0, 1.0), "left": (1.0, 0.0),
+                      "right": (-1.0, 0.0)}
+WALK_WORDS = {"walk", "walks", "walking", "step", "steps", "stepping"}
+SIDEWAYS = {"sideways", "sidestep", "sidesteps", "sidestepping"}
+
+
+def implied_path(request, periods):
+    """The straight path (contract trajectory JSON, facing forward) a request implies: one
+    period whose trajectory moves backward, or sideways to one side (the side may be only in
+    the sentence), and whose legs walk or step; None otherwise, and for requests that already
+    hold the ground path (a path, an edit base, keyframes)."""
+    if (len(periods) != 1 or request.trajectory is not None or request.edit is not None
+            or request.keyframes is not None):
+        return None
+    parts = periods[0]["parts"]
+    said = set((parts.get("trajectory") or "").lower().replace(",", " ").split())
+    legs = set(" ".join(parts.get(k) or "" for k in ("left_leg", "right_leg")).lower().split())
+    if "moves" not in said or said & {"turning", "turns", "turn"} or not legs & WALK_WORDS:
+        return None
+    text = set((periods[0]["text"] or "").lower().replace(",", " ").split()) | said | legs
+    ways = [w for w in IMPLIED_DIRECTIONS if w in said]
+    if not ways and "sideways" in said:
+        ways = [w for w in ("left", "right") if w in text]
+    # to one side only when said sideways: "walks to the left" alone, as the held-out captions
+    # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
+    if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS):
+        return None
+    dx, dy = IMPLIED_DIRECTIONS[ways[0]]
+    d = IMPLIED_SPEED * float(request.seconds)
+    return {"points": [[0.0, 0.0], [round(dx * d, 4), round(dy * d, 4)]], "facing": 0.0}
+
+
 def _idle(part, text):
     """Whether a part text says the part does nothing: its idle text, or a phrase the
     decomposer reads as idle on every part ("keeps the left arm down")."""

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import quat as Q
 from ..motion import Motion, resample
-from ..trajectory import sample_path
+from ..trajectory import parse_trajectory, sample_path
 from . import compose, postprocess as P
 from . import representation as R
 from .request import Request
@@ -63,6 +63,9 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     L = max(2, int(np.ceil((n_out - 1) * fps_m / fps_out - 1e-9)) + 1)
     _report(progress, 0.0, "reading the text")
     periods = compose.plan(req)
+    implied = compose.implied_path(req, periods) if init is None else None
+    if implied is not None:
+        req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
     vec, null = compose.encode_periods(periods, model.slots)
     frame_period = compose.frame_periods(periods, L)
     t1 = time.perf_counter()
@@ -93,6 +96,8 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     for k, seed in enumerate(seeds):
         m = _finish(x[k], req, n_out, fps_m, origin, yaw, path, model.config.get("smooth"))
         m.meta = _meta(req, periods, seed, model)
+        if implied is not None:
+            m.meta["implied_path"] = implied
         out.append(m)
     t3 = time.perf_counter()
     for m in out:
