@@ -95,11 +95,18 @@ def later_arms(request):
 def _arm_action(text):
     """An arm text's action whatever its words and side, as the decomposer says it with the
     side left out ("waves with the left hand" and "waves" both: "waves the hand")."""
+    parts = _said_alone(text) or {}
+    said = [parts[k] for k in ARMS if parts[k] != V.IDLE[k]]
+    return " ".join(w for w in (said[0] if said else text).split()
+                    if w not in ("left", "right", "both"))
+
+
+def _said_alone(text):
+    """The part texts the decomposer gives a part's phrase said as a sentence of its own, or
+    None when it makes more than one period of it."""
     from ..text.decompose import decompose
     periods = decompose(f"a person {text}")["periods"]
-    said = [periods[0]["parts"][k] for k in ARMS if periods[0]["parts"][k] != V.IDLE[k]]
-    action = said[0] if len(periods) == 1 and said else text
-    return " ".join(w for w in action.split() if w not in ("left", "right", "both"))
+    return periods[0]["parts"] if len(periods) == 1 else None
 
 
 # A lone walk backward or sideways is walked along a straight path, facing forward: the data
@@ -124,11 +131,11 @@ def implied_path(request, periods):
             or request.keyframes is not None):
         return None
     parts = periods[0]["parts"]
-    said = set((parts.get("trajectory") or "").lower().replace(",", " ").split())
-    legs = set(" ".join(parts.get(k) or "" for k in ("left_leg", "right_leg")).lower().split())
+    said = _words(parts.get("trajectory"))
+    legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
     if "moves" not in said or said & {"turning", "turns", "turn"} or not legs & WALK_WORDS:
         return None
-    text = set((periods[0]["text"] or "").lower().replace(",", " ").split()) | said | legs
+    text = _words(periods[0]["text"]) | said | legs
     ways = [w for w in IMPLIED_DIRECTIONS if w in said]
     if not ways and "sideways" in said:
         ways = [w for w in ("left", "right") if w in text]
@@ -141,14 +148,17 @@ def implied_path(request, periods):
     return {"points": [[0.0, 0.0], [round(dx * d, 4), round(dy * d, 4)]], "facing": 0.0}
 
 
+def _words(text):
+    return set((text or "").lower().replace(",", " ").split())
+
+
 def _idle(part, text):
     """Whether a part text says the part does nothing: its idle text, or a phrase the
     decomposer reads as idle on every part ("keeps the left arm down")."""
-    from ..text.decompose import decompose
     if text == V.IDLE[part]:
         return True
-    periods = decompose(f"a person {text}")["periods"]
-    return len(periods) == 1 and all(t == V.IDLE[k] for k, t in periods[0]["parts"].items())
+    parts = _said_alone(text)
+    return parts is not None and all(t == V.IDLE[k] for k, t in parts.items())
 
 
 # The order a sentence names the parts in, legs first as the data's composite captions do

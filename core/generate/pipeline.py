@@ -113,19 +113,19 @@ def _arms_later(req, later, progress, model):
     first = dataclasses.replace(req, parts={k: t for k, t in req.parts.items()
                                             if k not in later})
     bases = generate(first, _scaled(progress, 0.0, 0.5), model)
+    texts = {p: req.parts[p] for p in later}
+    said = lambda parts: None if parts is None else dict(parts, **texts)  # noqa: E731
     out = []
     for k, base in enumerate(bases):
-        edit = Request(parts={p: req.parts[p] for p in later}, style=req.style,
-                       seed=req.seed + k, guidance=req.guidance, steps=req.steps,
-                       preset=req.preset,
+        edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
+                       steps=req.steps, preset=req.preset,
                        edit={"base": base, "parts": later, "frames": (0, base.num_frames)})
         part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
                        " and ".join(p.replace("_", " ") for p in later))
         m = generate(edit, part, model)[0]
-        said = lambda parts: None if parts is None else dict(parts, **edit.parts)  # noqa: E731
         m.meta = dict(base.meta, parts=said(base.meta["parts"]), arms_later=later,
                       periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
-                      timing={k: v + m.meta["timing"][k] for k, v in base.meta["timing"].items()})
+                      timing={s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()})
         out.append(m)
     return out
 

@@ -234,7 +234,7 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         air = np.maximum(toe_z - toe_z.min() - TOE_HOLD_HEIGHT, 0.0)
         target = a_net + _fill_between(shift, runs, air)
         out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                           target, np.ones(len(target), dtype=bool), pos, g)
+                           target, pos, g)
     return out
 
 
@@ -277,17 +277,16 @@ def _fill_between(shift, runs, air):
     return out
 
 
-def _two_bone_ik(motion, a, b, c, target, on, pos, g):
-    """Two-bone IK (hip a, knee b, ankle c) to world targets on frames `on`, from the
-    motion's world positions and rotations on those frames (pos, g): core.footpin's turns of
-    the two bones (a straight leg bends about the body's left axis); the foot keeps its world
-    orientation."""
+def _two_bone_ik(motion, a, b, c, target, pos, g):
+    """Two-bone IK (hip a, knee b, ankle c) to world targets (T, 3), from the motion's world
+    positions and rotations (pos, g): core.footpin's turns of the two bones (a straight leg
+    bends about the body's left axis); the foot keeps its world orientation."""
     out = motion.copy()
     hinge = pos[:, JOINT_INDEX["left_hip"]] - pos[:, JOINT_INDEX["right_hip"]]
-    Da, Db = two_bone_turns(pos[:, a], pos[:, b], pos[:, c], target[on], hinge)
+    Da, Db = two_bone_turns(pos[:, a], pos[:, b], pos[:, c], target, hinge)
     ga_new, gb_new = Q.mul(Da, g[:, a]), Q.mul(Db, g[:, b])
     rot = out.rotations
-    rot[on, a] = Q.normalize(Q.mul(rot[on, a], Q.mul(Q.conj(g[:, a]), ga_new)))
-    rot[on, b] = Q.normalize(Q.mul(Q.conj(ga_new), gb_new))
-    rot[on, c] = Q.normalize(Q.mul(Q.conj(gb_new), g[:, c]))
+    rot[:, a] = Q.normalize(Q.mul(rot[:, a], Q.mul(Q.conj(g[:, a]), ga_new)))
+    rot[:, b] = Q.normalize(Q.mul(Q.conj(ga_new), gb_new))
+    rot[:, c] = Q.normalize(Q.mul(Q.conj(gb_new), g[:, c]))
     return out
