@@ -560,7 +560,8 @@ def test_a_planted_foot_rolls_off_about_its_toe(walk):
     assert ankle[e - 1, 2] > ankle[up - 1, 2] + 0.01
 
 
-def test_between_contacts_a_foot_near_the_floor_moves_as_the_networks(walk):
+def test_between_contacts_a_foot_near_the_floor_moves_as_the_networks(walk, monkeypatch):
+    monkeypatch.setattr(P, "SWING_CLEARANCE", 0.0)     # the shift alone, not the swing's lift
     m = walk.slice(0, 120)
     contacts = m.foot_contacts(speed=0.1)    # runs that end with the toe still down
     drift = m.copy()                         # the network's foot slides forward
@@ -582,6 +583,57 @@ def test_between_contacts_a_foot_near_the_floor_moves_as_the_networks(walk):
     assert max(np.abs(shift[s1] - shift[e0 - 1]).max() for (_, e0), (s1, _) in pairs) > 0.02
     assert max(np.abs(step(got)[s1 - 1] - step(net)[s1 - 1]).max()
                for (_, e0), (s1, _) in pairs) < 3e-3
+
+
+def test_a_run_starts_early_while_the_toe_is_already_down():
+    c = np.zeros(20, bool)
+    c[10:15] = True
+    toe = np.full(20, 0.10)
+    toe[6:15] = 0.0                                  # on the floor from frame 6
+    out = P.land_while_low(c, toe, 0.02, 3)
+    assert out[7:15].all() and not out[:7].any() and not out[15:].any()
+    toe[8] = 0.10                                    # in the air at 8: no earlier than 9
+    assert np.flatnonzero(P.land_while_low(c, toe, 0.02, 3))[0] == 9
+
+
+def test_a_fast_toe_off_the_contacts_is_lifted_clear_of_the_floor():
+    fps, T = 30.0, 60
+    toe = np.zeros((T, 3))
+    toe[:, 1] = np.r_[np.zeros(20), np.linspace(0, 0.8, 20), np.full(20, 0.8)]   # 1.2 m/s
+    toe[:, 2] = 0.005                                   # a swing shuffled along the floor
+    runs = [(0, 20), (40, 60)]
+    lift = P._swing_lift(toe, runs, fps)
+    assert (lift[:20] == 0).all() and (lift[40:] == 0).all()       # planted: untouched
+    # the fast frames reach the clearance, eased in and out at the contacts (no jump of the
+    # ankle: 3.3 cm a frame without the ease)
+    assert lift[22:38].min() > P.SWING_CLEARANCE - 0.001 and np.abs(np.diff(lift)).max() < 0.02
+    slow = toe.copy()
+    slow[:, 1] *= 0.2                                    # 0.24 m/s: a shuffle in place
+    assert not P._swing_lift(slow, runs, fps).any()
+
+
+def test_a_planted_foot_keeps_its_heading_while_the_heel_is_down(walk):
+    m = walk.slice(0, 120)
+    contacts = m.foot_contacts()
+    s, up, e = _left_run_rolling_off(contacts, 5)
+    swivel = m.copy()                    # the network turns the planted left foot 30 deg
+    ia = JOINT_INDEX["left_ankle"]
+    g = m.global_rotations()
+    turn = np.zeros(120)
+    turn[s:] = np.radians(30) * np.clip((np.arange(s, 120) - s) / max(up - s, 1), 0, 1)
+    parent = Q.mul(g[:, ia], Q.conj(m.rotations[:, ia]))
+    swivel.rotations[:, ia] = Q.mul(Q.conj(parent), Q.mul(Q.from_yaw(turn), g[:, ia]))
+    pos = P.plant_feet(swivel, contacts, hold=0).positions()
+    foot = pos[:, JOINT_INDEX["left_foot"], :2] - pos[:, ia, :2]
+    heading = np.degrees(np.unwrap(np.arctan2(foot[:, 1], foot[:, 0])))
+    assert np.abs(heading[s:up] - heading[s]).max() < 0.5
+    # then it turns as the network's: the pivot about the toe, eased, with no jump
+    net = swivel.positions()
+    nf = net[:, JOINT_INDEX["left_foot"], :2] - net[:, ia, :2]
+    net_heading = np.degrees(np.unwrap(np.arctan2(nf[:, 1], nf[:, 0])))
+    later = e + int(round(P.HEADING_EASE * m.fps)) + 1
+    assert abs(heading[later] - net_heading[later]) < 0.5
+    assert np.abs(np.diff(heading[s:e])).max() < 6     # (in the air a foot's heading is moot)
 
 
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():

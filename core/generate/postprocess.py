@@ -38,6 +38,22 @@ TOE_HOLD_HEIGHT = 0.02
 # above the floor band does not move the whole shift in one frame (1 mm: held-out path skate
 # 0.054 -> 0.062, tools/path_check.py --seeds 4)
 AIR_FLOOR = 0.0003
+# Off the contacts, a toe moving faster than SWING_SPEEDS[0] m/s is raised toward
+# SWING_CLEARANCE m above its lowest (all of it from SWING_SPEEDS[1]), the lift widened by
+# SWING_WIDEN s each side, smoothed (Gaussian of SWING_SIGMA s) and eased in from a contact
+# over SWING_EASE s (none: the ankle popped up to 3 cm a frame): the network's swings shuffle,
+# a toe sliding along the floor (held-out path skate 0.045 -> 0.009, tools/path_check.py
+# --seeds 4; 2.5 cm: 0.036).
+SWING_CLEARANCE = 0.035
+SWING_SPEEDS = (0.3, 0.5)
+SWING_WIDEN, SWING_SIGMA, SWING_EASE = 0.07, 0.05, 0.035
+# s: a planted foot's held heading eases back to the network's over the roll-off, or this
+# long after the heel lifts if that is longer (_held_heading)
+HEADING_EASE = 0.2
+# s: a contact run starts up to this much earlier while the toe is already on the floor (the
+# network's foot lands early and slides into its contact: held-out path skate 0.0089 ->
+# 0.0048; 0.2 s: the same, FID 130.2 -> 132.8)
+LAND_EARLY = 0.1
 
 
 def smooth_features(x, sigmas=None):
@@ -207,13 +223,28 @@ def hold_while_low(contact, toe_height, height=TOE_HOLD_HEIGHT):
     return out
 
 
+def land_while_low(contact, toe_height, height, frames):
+    """(T,) contact runs started up to `frames` earlier while the toe is already within
+    `height` m of its lowest (the network's foot lands early and slides into its contact)."""
+    low = toe_height < toe_height.min() + height
+    out = contact.copy()
+    for s, _ in contact_runs(contact):
+        f = s - 1
+        while f >= 0 and s - f <= frames and low[f] and not out[f]:
+            out[f] = True
+            f -= 1
+    return out
+
+
 def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_HEIGHT):
     """Plant each free leg's foot during its contact runs (contacts (T, 4): left ankle, left
     toe, right ankle, right toe), each run held on while the toe stays within `hold` m of its
     lowest (hold_while_low; 0: no hold), by two-bone IK on hip and knee on every frame; the
-    foot keeps its world orientation. In a run the ankle keeps still while the heel is down,
-    then the foot rolls off about its toe (_planted_ankle). Between runs the ankle's shift
-    from the network's changes only while the toe is off the floor (_fill_between)."""
+    foot keeps its world orientation, but for its heading while planted (_held_heading). In a
+    run the ankle keeps still while the heel is down, then the foot rolls off about its toe
+    (_planted_ankle). Between runs the ankle's shift from the network's changes only while
+    the toe is off the floor (_fill_between), and a fast toe is lifted clear of the floor
+    (_swing_lift)."""
     out = motion.copy()
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
@@ -225,17 +256,49 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         c = heel | contacts[:, cols[1]]
         if hold:
             c = hold_while_low(c, toe_z, hold)
+            c = land_while_low(c, toe_z, hold, int(round(LAND_EARLY * motion.fps)))
         runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
         if not runs:
             continue
+        turn = _held_heading(foot, heel, runs, motion.fps)
+        foot = _turn_z(foot, turn)                       # as planted
         shift = np.full_like(a_net, np.nan)
         for s, e in runs:
             shift[s:e] = _planted_ankle(a_net[s:e], foot[s:e], heel[s:e]) - a_net[s:e]
         air = np.maximum(toe_z - toe_z.min() - TOE_HOLD_HEIGHT, 0.0)
         target = a_net + _fill_between(shift, runs, air)
+        target[:, 2] += _swing_lift(target + foot, runs, motion.fps)
         out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                           target, pos, g)
+                           target, pos, g, Q.mul(Q.from_yaw(turn), g[:, JOINT_INDEX[ankle]]))
     return out
+
+
+def _held_heading(foot, heel, runs, fps):
+    """(T,) yaw (rad) added to the foot so that it keeps its landing heading while the heel
+    is down (a planted foot does not swivel about its ankle; the network turns it as the body
+    turns, up to 15 deg a 20 fps frame on a curve), then eases back to the network's over the
+    roll-off (about the pinned toe: a pivot on the ball of the foot) and after it."""
+    psi = np.unwrap(np.arctan2(foot[:, 1], foot[:, 0]))
+    turn = np.zeros(len(foot))
+    ease = max(int(round(HEADING_EASE * fps)), 1)
+    starts = [s for s, _ in runs[1:]] + [len(foot)]
+    for (s, e), nxt in zip(runs, starts):
+        flat = s + np.flatnonzero(heel[s:e])
+        if not len(flat):
+            continue
+        a, b = flat[0], flat[-1] + 1
+        turn[a:b] = psi[a] - psi[a:b]
+        n = min(max(e - b, ease), nxt - b)
+        if n > 0:
+            w = 0.5 * (1 + np.cos(np.pi * np.arange(1, n + 1) / (n + 1)))
+            turn[b:b + n] = turn[b - 1] * w
+    return turn
+
+
+def _turn_z(v, angle):
+    """(T, 3) vectors turned about the vertical by (T,) angles."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], v[:, 2]], 1)
 
 
 def _planted_ankle(ankle, foot, heel):
@@ -261,6 +324,31 @@ def _planted_ankle(ankle, foot, heel):
     return np.where(heel[:, None], spot, roll)
 
 
+def _swing_lift(toe, runs, fps):
+    """(T,) heights (m) added to the ankle target off the contact runs (SWING_CLEARANCE):
+    as much as takes a fast toe (T, 3: the planted one) that far above its lowest, so a
+    shuffling swing or an early landing leaves the floor band instead of sliding in it."""
+    free = np.ones(len(toe), bool)
+    for s, e in runs:
+        free[s:e] = False
+    step = np.linalg.norm(np.diff(toe[:, :2], axis=0), axis=1) * fps
+    speed = np.maximum(np.r_[0.0, step], np.r_[step, 0.0])       # either step from a frame
+    lo, hi = SWING_SPEEDS
+    want = toe[:, 2].min() + SWING_CLEARANCE * np.clip((speed - lo) / (hi - lo), 0, 1)
+    need = np.where(free, np.maximum(want - toe[:, 2], 0.0), 0.0)
+    r = int(round(SWING_WIDEN * fps))
+    pad = np.pad(need, r)
+    need = np.max([pad[k:k + len(need)] for k in range(2 * r + 1)], axis=0)
+    lift = np.where(free, gaussian(need[:, None], SWING_SIGMA * fps)[:, 0], 0.0)
+    # eased in from each run's edge (SWING_EASE s), so the planted ankle does not pop up
+    n = int(round(SWING_EASE * fps))
+    edge = np.full(len(toe), n + 1.0)
+    for s, e in runs:
+        f = np.arange(len(toe))
+        edge = np.minimum(edge, np.where(f < s, s - f, np.where(f >= e, f - e + 1, 0)))
+    return lift * np.clip(edge / (n + 1), 0, 1)
+
+
 def _fill_between(shift, runs, air):
     """(T, 3) shifts known on the runs' frames, filled in between: from one run's last shift
     to the next run's first, changing in proportion to `air` (T,), how far the toe is above
@@ -277,10 +365,11 @@ def _fill_between(shift, runs, air):
     return out
 
 
-def _two_bone_ik(motion, a, b, c, target, pos, g):
+def _two_bone_ik(motion, a, b, c, target, pos, g, foot_rot=None):
     """Two-bone IK (hip a, knee b, ankle c) to world targets (T, 3), from the motion's world
     positions and rotations (pos, g): core.footpin's turns of the two bones (a straight leg
-    bends about the body's left axis); the foot keeps its world orientation."""
+    bends about the body's left axis); the foot keeps its world orientation, or takes
+    foot_rot (T, 4) where given."""
     out = motion.copy()
     hinge = pos[:, JOINT_INDEX["left_hip"]] - pos[:, JOINT_INDEX["right_hip"]]
     Da, Db = two_bone_turns(pos[:, a], pos[:, b], pos[:, c], target, hinge)
@@ -288,5 +377,5 @@ def _two_bone_ik(motion, a, b, c, target, pos, g):
     rot = out.rotations
     rot[:, a] = Q.normalize(Q.mul(rot[:, a], Q.mul(Q.conj(g[:, a]), ga_new)))
     rot[:, b] = Q.normalize(Q.mul(Q.conj(ga_new), gb_new))
-    rot[:, c] = Q.normalize(Q.mul(Q.conj(gb_new), g[:, c]))
+    rot[:, c] = Q.normalize(Q.mul(Q.conj(gb_new), g[:, c] if foot_rot is None else foot_rot))
     return out
