@@ -1,13 +1,14 @@
 """Foot skate on paths the bench does not have: six curves at other speeds and with other
 wordings, two seeds each, for a trained generator folder.
 
-    .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2] [--bench]
+    .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2] [--bench] [--setting S]
 
 Prints, per path, the skate ratio at 20 fps (core.metrics.skate_ratio: a toe within 2 cm of its
 lowest height moving more than 2.5 cm a frame), the largest distance of the pelvis from the
 path, and what the evaluator reads the legs as; then the mean skate (with --bench, also the
 bench's own path tasks' mean skate at the same number of seeds). The bench's four paths are
 eight samples: a change to the feet is checked here before it is believed (BENCHMARKS.md).
+--setting: foot or sampler settings as tools/sampler_check.py's (e.g. clearance=0,heading=0).
 """
 import argparse
 import sys
@@ -24,6 +25,7 @@ from core.generate import Request, generate  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.trajectory import sample_path  # noqa: E402
+from tools.sampler_check import applied, parse  # noqa: E402
 
 _S = np.linspace(0, 1, 41)
 _HALF = np.clip(2 * _S - 1, 0, 1)
@@ -47,7 +49,14 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--bench", action="store_true",
                     help="also the bench's own path tasks, at seeds 0, 100, ...")
+    ap.add_argument("--setting", type=parse, default={},
+                    help="e.g. clearance=0,land=0,heading=0 (tools/sampler_check.py's keys)")
     args = ap.parse_args(argv)
+    with applied(args.setting):
+        report(args)
+
+
+def report(args):
     model, ev = get_model(args.model), get_evaluator()
     skates = []
     for name, (x, y, seconds, text) in PATHS.items():

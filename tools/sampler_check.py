@@ -1,17 +1,21 @@
-"""Sampler settings scored side by side: guidance, steps, solver, the unguided first steps.
+"""Sampler and foot settings scored side by side: guidance, steps, solver, the unguided first
+steps, the feet's swing lift, early landing and held heading.
 
     .venv/bin/python tools/sampler_check.py [--model DIR] [--kinds content,per-part]
         SETTING [SETTING ...]
 
 A SETTING is comma-separated key=value pairs (missing keys keep the product's values):
 guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), start=0.9
-(pipeline.GUIDANCE_START), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE). For each: FID against
+(pipeline.GUIDANCE_START), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035
+(postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
+(postprocess.HOLD_HEADING; 0: off); `tools/path_check.py --setting` takes the same. For each: FID against
 the val split, R@3, jerk and skate on the bench's 310 held-out captions (as `make bench`
 computes them); "travel", the generated clips' mean ground speed over their real clips' on the
 captions whose real clip travels (over 0.5 m/s); and the part accuracy of the chosen suite
 kinds at seed 0.
 """
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -21,14 +25,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, 
 from core import bench  # noqa: E402
 from core.dataset import load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
-from core.generate import pipeline, sampler  # noqa: E402
+from core.generate import pipeline, postprocess, sampler  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 
-KEYS = {"guidance": float, "steps": int, "solver": str, "start": float, "ground": float}
+KEYS = {"guidance": float, "steps": int, "solver": str, "start": float, "ground": float,
+        "clearance": float, "land": float, "heading": lambda v: bool(int(v))}
 SETTINGS = {"solver": (sampler, "SOLVER"), "start": (pipeline, "GUIDANCE_START"),
-            "ground": (pipeline, "TRAJECTORY_GUIDANCE")}
+            "ground": (pipeline, "TRAJECTORY_GUIDANCE"),
+            "clearance": (postprocess, "SWING_CLEARANCE"), "land": (postprocess, "LAND_EARLY"),
+            "heading": (postprocess, "HOLD_HEADING")}
 
 
 def parse(text):
@@ -42,16 +49,24 @@ def parse(text):
     return out
 
 
-def run(setting, model, task, seed):
-    over = {k: setting[k] for k in ("guidance", "steps") if k in setting}
+@contextlib.contextmanager
+def applied(setting):
+    """The setting's module values in force inside the block (guidance and steps are the
+    request's: see run)."""
     old = {k: getattr(*SETTINGS[k]) for k in SETTINGS}
     try:
         for k, (module, name) in SETTINGS.items():
             setattr(module, name, setting.get(k, old[k]))
-        return pipeline.generate(task_request(task, seed, **over), model=model)[0]
+        yield
     finally:
         for k, (module, name) in SETTINGS.items():
             setattr(module, name, old[k])
+
+
+def run(setting, model, task, seed):
+    over = {k: setting[k] for k in ("guidance", "steps") if k in setting}
+    with applied(setting):
+        return pipeline.generate(task_request(task, seed, **over), model=model)[0]
 
 
 def speed(m):

@@ -42,17 +42,19 @@ AIR_FLOOR = 0.0003
 # SWING_CLEARANCE m above its lowest (all of it from SWING_SPEEDS[1]), the lift widened by
 # SWING_WIDEN s each side, smoothed (Gaussian of SWING_SIGMA s) and eased in from a contact
 # over SWING_EASE s (none: the ankle popped up to 3 cm a frame): the network's swings shuffle,
-# a toe sliding along the floor (held-out path skate 0.045 -> 0.009, tools/path_check.py
-# --seeds 4; 2.5 cm: 0.036).
+# a toe sliding along the floor (tools/path_check.py --seeds 4 --setting ...: held-out path
+# skate 0.022 -> 0.0048 with the rest on; 2.5 cm: 0.013).
 SWING_CLEARANCE = 0.035
 SWING_SPEEDS = (0.3, 0.5)
 SWING_WIDEN, SWING_SIGMA, SWING_EASE = 0.07, 0.05, 0.035
-# s: a planted foot's held heading eases back to the network's over the roll-off, or this
-# long after the heel lifts if that is longer (_held_heading)
+# A planted foot keeps its heading while the heel is down (_held_heading; False, an ablation:
+# held-out path skate 0.0048 -> 0.0164), easing back to the network's over the roll-off, or
+# HEADING_EASE s after the heel lifts if that is longer
+HOLD_HEADING = True
 HEADING_EASE = 0.2
 # s: a contact run starts up to this much earlier while the toe is already on the floor (the
 # network's foot lands early and slides into its contact: held-out path skate 0.0089 ->
-# 0.0048; 0.2 s: the same, FID 130.2 -> 132.8)
+# 0.0048; 0.2 s: the same, and FID 130.2 -> 132.8, tools/sampler_check.py land=0.2)
 LAND_EARLY = 0.1
 
 
@@ -260,7 +262,8 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
         if not runs:
             continue
-        turn = _held_heading(foot, heel, runs, motion.fps)
+        turn = (_held_heading(foot, heel, runs, motion.fps) if HOLD_HEADING
+                else np.zeros(len(foot)))
         foot = _turn_z(foot, turn)                       # as planted
         shift = np.full_like(a_net, np.nan)
         for s, e in runs:
