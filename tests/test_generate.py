@@ -648,6 +648,34 @@ def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():
 
 
 # ---- what the model knows -----------------------------------------------------------------------
+def test_a_long_raise_is_lowered_after_it():
+    from core.generate import compose
+
+    def arms(**kw):
+        req = Request(**kw).validated()[0]
+        return compose.raising_arms(req, compose.plan(req))
+    assert arms(text="a person raises the left hand", seconds=8.0) == ["left_arm"]
+    assert arms(text="a tired man raises both hands", seconds=6.0) == ["left_arm", "right_arm"]
+    for kw in ({"text": "a person raises the left hand", "seconds": 3.0},
+               {"text": "a person walks forward and raises the left hand", "seconds": 8.0},
+               {"text": "a person waves the left hand", "seconds": 8.0},
+               {"text": "a person raises the left hand", "seconds": 8.0, "loop": True}):
+        assert arms(**kw) == []
+    req = Request(text="a person raises the left hand", seconds=8.0, seed=1)
+    m, once = generate(req)[0], pipeline.generate(req, _once=True)[0]
+    pos = m.positions()
+    up = pos[:, JOINT_INDEX["left_wrist"], 2] - pos[:, JOINT_INDEX["left_shoulder"], 2]
+    start = int(round(compose.RAISE_SECONDS * m.fps))
+    # raised, then hanging (as one period of 8 s, it rose two or three times: a wave to the
+    # evaluators); the rest is the first pass's, bit for bit
+    assert up[:start].max() > 0.1 and up[start + int(0.5 * m.fps):].max() < -0.3
+    assert m.meta["raise_once"] == {"arms": ["left_arm"], "from_frame": start}
+    rest = [j for j in range(22) if j not in PART_INDICES["left_arm"]]
+    assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
+    assert np.array_equal(m.root_translation, once.root_translation)
+    assert not np.array_equal(m.rotations, once.rotations)
+
+
 def test_left_means_the_characters_left():
     m = gen(text="a person raises the left hand", seconds=4.0)[0]
     pos = m.positions()

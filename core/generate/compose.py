@@ -52,6 +52,29 @@ def _plan(request):
     return out
 
 
+# A raise is one up-and-down in the data (its clips: median 2.55 s, nine in ten under 4.4 s),
+# and asked for longer, the network raises again and again, which reads as a wave. A standing
+# raise longer than RAISE_SECONDS + 1 s is generated as asked, then the raising arms are
+# regenerated hanging from RAISE_SECONDS on, as an edit (pipeline). Said as two periods
+# instead ("..., then stands still"), the other arm rose in the second now and then (left /
+# right leakage 1 of 32 clips, and on the bench's seed).
+RAISE_SECONDS = 2.5
+
+
+def raising_arms(request, periods):
+    """The arms of a lone standing raise longer than RAISE_SECONDS + 1 s, to be lowered
+    after RAISE_SECONDS; [] otherwise, and where the request holds anything (a path, an edit,
+    keyframes) or loops."""
+    if (len(periods) != 1 or request.seconds <= RAISE_SECONDS + 1.0 or request.loop
+            or request.trajectory is not None or request.edit is not None
+            or request.keyframes is not None):
+        return []
+    parts = periods[0]["parts"]
+    if any(not _idle(k, parts[k]) for k in LEGS):
+        return []
+    return [k for k in ARMS if (parts[k] or "").startswith("raises")]
+
+
 def both_sides(parts):
     """Part texts with two sides told the same action ("raises the left hand", "raises the
     right hand") said as the data says it, "raises both hands" on both: its clips of both

@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import quat as Q
 from ..motion import Motion, resample
+from ..text import vocabulary as V
 from ..trajectory import parse_trajectory, sample_path
 from . import compose, postprocess as P
 from . import representation as R
@@ -44,12 +45,13 @@ EDIT_DRAFT_STRENGTH = 0.25
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
 
-def generate(request, progress=None, model=None, init=None, strength=0.6):
+def generate(request, progress=None, model=None, init=None, strength=0.6, _once=False):
     """Motions for a Request (CONTRACT.md section 6), one per variation. `progress(fraction,
     message)` is called as it goes; returning False cancels (raises Cancelled).
 
     init: a Motion to start from instead of noise (SDEdit at noise level `strength`; the
-    retrieval-initialised variant of the bench), placed in the request's ground frame."""
+    retrieval-initialised variant of the bench), placed in the request's ground frame.
+    _once: the first pass of _raise_once (the raise as asked)."""
     if not isinstance(request, Request):
         raise TypeError("generate() takes a core.generate.Request")
     t0 = time.perf_counter()
@@ -63,6 +65,9 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     L = max(2, int(np.ceil((n_out - 1) * fps_m / fps_out - 1e-9)) + 1)
     _report(progress, 0.0, "reading the text")
     periods = compose.plan(req)
+    lower = compose.raising_arms(req, periods) if init is None and not _once else []
+    if lower:
+        return _raise_once(req, lower, progress, model)
     implied = compose.implied_path(req, periods) if init is None else None
     if implied is not None:
         req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
@@ -103,6 +108,27 @@ def generate(request, progress=None, model=None, init=None, strength=0.6):
     for m in out:
         m.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1, "post": t3 - t2}
     _report(progress, 1.0, "done")
+    return out
+
+
+def _raise_once(req, arms, progress, model):
+    """A long standing raise (compose.raising_arms): generated as asked, then the raising
+    arms regenerated hanging from compose.RAISE_SECONDS on, as a regional edit of each
+    variation with its seed (the rest is the first pass's, bit for bit)."""
+    bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
+    texts = {p: V.IDLE[p] for p in arms}
+    out = []
+    for k, base in enumerate(bases):
+        start = int(round(compose.RAISE_SECONDS * base.fps))
+        edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
+                       steps=req.steps, preset=req.preset,
+                       edit={"base": base, "parts": arms, "frames": (start, base.num_frames)})
+        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
+                       "lowering the arm")
+        m = generate(edit, part, model)[0]
+        m.meta = dict(base.meta, raise_once={"arms": arms, "from_frame": start},
+                      timing={s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()})
+        out.append(m)
     return out
 
 
