@@ -604,9 +604,10 @@ def test_a_fast_toe_off_the_contacts_is_lifted_clear_of_the_floor():
     runs = [(0, 20), (40, 60)]
     lift = P._swing_lift(toe, runs, fps)
     assert (lift[:20] == 0).all() and (lift[40:] == 0).all()       # planted: untouched
-    # the fast frames reach the clearance, eased in and out at the contacts (no jump of the
-    # ankle: 3.3 cm a frame without the ease)
-    assert lift[22:38].min() > P.SWING_CLEARANCE - 0.001 and np.abs(np.diff(lift)).max() < 0.02
+    # the fast frames reach the clearance: at once off the toe, eased onto the landing (no
+    # drop of the ankle: 3.3 cm in its last frame without the ease)
+    assert lift[20:38].min() > P.SWING_CLEARANCE - 0.002
+    assert np.abs(np.diff(lift[25:])).max() < 0.02 and 0 < lift[39] < lift[37]
     slow = toe.copy()
     slow[:, 1] *= 0.2                                    # 0.24 m/s: a shuffle in place
     assert not P._swing_lift(slow, runs, fps).any()

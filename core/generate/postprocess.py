@@ -40,10 +40,10 @@ TOE_HOLD_HEIGHT = 0.02
 AIR_FLOOR = 0.0003
 # Off the contacts, a toe moving faster than SWING_SPEEDS[0] m/s is raised toward
 # SWING_CLEARANCE m above its lowest (all of it from SWING_SPEEDS[1]), the lift widened by
-# SWING_WIDEN s each side, smoothed (Gaussian of SWING_SIGMA s) and eased in from a contact
-# over SWING_EASE s (none: the ankle popped up to 3 cm a frame): the network's swings shuffle,
-# a toe sliding along the floor (tools/path_check.py --seeds 4 --setting ...: held-out path
-# skate 0.022 -> 0.0048 with the rest on; 2.5 cm: 0.013).
+# SWING_WIDEN s each side, smoothed (Gaussian of SWING_SIGMA s) and eased onto a landing over
+# SWING_EASE s (none: the ankle dropped up to 3 cm a frame): the network's swings shuffle, a
+# toe sliding along the floor (tools/path_check.py --seeds 4 --setting ...: held-out path
+# skate 0.022 -> 0.0039 with the rest on; 2.5 cm: 0.013).
 SWING_CLEARANCE = 0.035
 SWING_SPEEDS = (0.3, 0.5)
 SWING_WIDEN, SWING_SIGMA, SWING_EASE = 0.07, 0.05, 0.035
@@ -343,13 +343,14 @@ def _swing_lift(toe, runs, fps):
     pad = np.pad(need, r)
     need = np.max([pad[k:k + len(need)] for k in range(2 * r + 1)], axis=0)
     lift = np.where(free, gaussian(need[:, None], SWING_SIGMA * fps)[:, 0], 0.0)
-    # eased in from each run's edge (SWING_EASE s), so the planted ankle does not pop up
+    # eased out onto each run's first frame (SWING_EASE s), so the foot lands softly; at a
+    # toe-off it rises at once, as real ankles do (about 2 cm in the first 30 fps frame)
     n = int(round(SWING_EASE * fps))
-    edge = np.full(len(toe), n + 1.0)
-    for s, e in runs:
-        f = np.arange(len(toe))
-        edge = np.minimum(edge, np.where(f < s, s - f, np.where(f >= e, f - e + 1, 0)))
-    return lift * np.clip(edge / (n + 1), 0, 1)
+    f = np.arange(len(toe))
+    ahead = np.full(len(toe), n + 1.0)
+    for s, _ in runs:
+        ahead = np.where((f < s) & (s - f < ahead), s - f, ahead)
+    return lift * np.clip(ahead / (n + 1), 0, 1)
 
 
 def _fill_between(shift, runs, air):
