@@ -10,6 +10,7 @@ report.json and DIR/index.html list every job. Exit status: 0 all done or skippe
 failed (each with its reason), 2 the jobs file is bad (nothing runs), 130 interrupted.
 """
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -73,7 +74,12 @@ def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
         progress.close()
         print(f"interrupted: {progress.summary()}; run the same command again to finish the "
               "rest", file=sys.stderr)
-        return 130
+        # Exit here: where the renders ran in this process, Blender's module now and then
+        # ended it by SIGINT at interpreter shutdown (status -2, not 130; tests/test_batch.py).
+        # The report is written and the staging folders are gone; nothing is left to do.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
     progress.close()
     print(f"batch: {progress.summary()}", file=sys.stderr)
     stages = stage_means(results)
