@@ -113,21 +113,15 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
 
 def _raise_once(req, arms, progress, model):
     """A long standing raise (compose.raising_arms): generated as asked, then the raising
-    arms regenerated hanging from compose.RAISE_SECONDS on, as a regional edit of each
-    variation with its seed (the rest is the first pass's, bit for bit)."""
+    arms regenerated hanging from compose.RAISE_SECONDS on (the rest is the first pass's,
+    bit for bit)."""
     bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
-    texts = {p: V.IDLE[p] for p in arms}
     out = []
-    for k, base in enumerate(bases):
-        start = int(round(compose.RAISE_SECONDS * base.fps))
-        edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
-                       steps=req.steps, preset=req.preset,
-                       edit={"base": base, "parts": arms, "frames": (start, base.num_frames)})
-        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
-                       "lowering the arm")
-        m = generate(edit, part, model)[0]
+    for base, m, start in _second_pass(req, bases, {p: V.IDLE[p] for p in arms},
+                                       compose.RAISE_SECONDS, "lowering the arm", progress,
+                                       model):
         m.meta = dict(base.meta, raise_once={"arms": arms, "from_frame": start},
-                      timing={s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()})
+                      timing=m.meta["timing"])
         out.append(m)
     return out
 
@@ -135,25 +129,38 @@ def _raise_once(req, arms, progress, model):
 def _arms_later(req, later, progress, model):
     """A part-text request whose arms `later` (compose.later_arms) no training sample shows
     beside its other parts: those parts first, then the arms as a regional edit of every
-    frame of each variation, with their texts and the variation's seed."""
+    frame of each variation."""
     first = dataclasses.replace(req, parts={k: t for k, t in req.parts.items()
                                             if k not in later})
     bases = generate(first, _scaled(progress, 0.0, 0.5), model)
     texts = {p: req.parts[p] for p in later}
     said = lambda parts: None if parts is None else dict(parts, **texts)  # noqa: E731
     out = []
-    for k, base in enumerate(bases):
-        edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
-                       steps=req.steps, preset=req.preset,
-                       edit={"base": base, "parts": later, "frames": (0, base.num_frames)})
-        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
-                       " and ".join(p.replace("_", " ") for p in later))
-        m = generate(edit, part, model)[0]
+    for base, m, _ in _second_pass(req, bases, texts, 0.0,
+                                   " and ".join(p.replace("_", " ") for p in later), progress,
+                                   model):
         m.meta = dict(base.meta, parts=said(base.meta["parts"]), arms_later=later,
                       periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
-                      timing={s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()})
+                      timing=m.meta["timing"])
         out.append(m)
     return out
+
+
+def _second_pass(req, bases, texts, seconds, what, progress, model):
+    """(base, motion, first edited frame) for each first-pass variation: its parts `texts`
+    regenerated as a regional edit from `seconds` to the end, with the variation's seed
+    (the second half of the progress); the motion's timing is both passes'."""
+    for k, base in enumerate(bases):
+        start = int(round(seconds * base.fps))
+        edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
+                       steps=req.steps, preset=req.preset,
+                       edit={"base": base, "parts": list(texts),
+                             "frames": (start, base.num_frames)})
+        part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
+                       what)
+        m = generate(edit, part, model)[0]
+        m.meta["timing"] = {s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()}
+        yield base, m, start
 
 
 def _scaled(progress, a, b, what="the other parts"):
