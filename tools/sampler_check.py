@@ -10,10 +10,9 @@ guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), start=0.9
 (postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
 (postprocess.HOLD_HEADING; 0: off); `tools/path_check.py --setting` takes the same. For
 each: FID against the val split, R@3, jerk and skate on the bench's 310 held-out captions (as
-`make bench`
-computes them); "travel", the generated clips' mean ground speed over their real clips' on the
-captions whose real clip travels (over 0.5 m/s); and the part accuracy of the chosen suite
-kinds at seed 0.
+`make bench` computes them); "travel", the generated clips' mean ground speed over their real
+clips' on the captions whose real clip travels (over 0.5 m/s); and the part accuracy of the
+chosen suite kinds at seed 0.
 """
 import argparse
 import contextlib
