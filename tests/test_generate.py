@@ -604,10 +604,15 @@ def test_a_fast_toe_off_the_contacts_is_lifted_clear_of_the_floor():
     runs = [(0, 20), (40, 60)]
     lift = P._swing_lift(toe, runs, fps)
     assert (lift[:20] == 0).all() and (lift[40:] == 0).all()       # planted: untouched
-    # the fast frames reach the clearance: at once off the toe, eased onto the landing (no
-    # drop of the ankle: 3.3 cm in its last frame without the ease)
-    assert lift[20:38].min() > P.SWING_CLEARANCE - 0.002
-    assert np.abs(np.diff(lift[25:])).max() < 0.02 and 0 < lift[39] < lift[37]
+    # the fast frames reach the clearance, rising and falling at most SWING_RATE (unlimited,
+    # the ankle jumped 3.3 cm in one frame at any frame rate)
+    assert lift[22:38].min() > P.SWING_CLEARANCE - 0.002
+    for rate in (30.0, 240.0):
+        k = int(rate / fps)
+        fine = np.repeat(toe, k, axis=0)
+        fine[:, 1] = np.interp(np.arange(T * k) / k, np.arange(T), toe[:, 1])
+        lift = P._swing_lift(fine, [(0, 20 * k), (40 * k, 60 * k)], rate)
+        assert np.abs(np.diff(lift)).max() <= P.SWING_RATE / rate + 1e-9 and lift.max() > 0.03
     slow = toe.copy()
     slow[:, 1] *= 0.2                                    # 0.24 m/s: a shuffle in place
     assert not P._swing_lift(slow, runs, fps).any()
@@ -617,11 +622,11 @@ def test_a_planted_foot_keeps_its_heading_while_the_heel_is_down(walk):
     m = walk.slice(0, 120)
     contacts = m.foot_contacts()
     s, up, e = _left_run_rolling_off(contacts, 5)
-    swivel = m.copy()                    # the network turns the planted left foot 30 deg
+    swivel = m.copy()                    # the network turns the planted left foot 20 deg
     ia = JOINT_INDEX["left_ankle"]
     g = m.global_rotations()
     turn = np.zeros(120)
-    turn[s:] = np.radians(30) * np.clip((np.arange(s, 120) - s) / max(up - s, 1), 0, 1)
+    turn[s:] = np.radians(20) * np.clip((np.arange(s, 120) - s) / max(up - s, 1), 0, 1)
     parent = Q.mul(g[:, ia], Q.conj(m.rotations[:, ia]))
     swivel.rotations[:, ia] = Q.mul(Q.conj(parent), Q.mul(Q.from_yaw(turn), g[:, ia]))
     pos = P.plant_feet(swivel, contacts, hold=0).positions()
@@ -635,6 +640,16 @@ def test_a_planted_foot_keeps_its_heading_while_the_heel_is_down(walk):
     later = e + int(round(P.HEADING_EASE * m.fps)) + 1
     assert abs(heading[later] - net_heading[later]) < 0.5
     assert np.abs(np.diff(heading[s:e])).max() < 6     # (in the air a foot's heading is moot)
+    # a turn in place: held at most HELD_TURN off the network's (unlimited, the ankle twisted
+    # ~100 deg), then it turns with it
+    swivel.rotations[:, ia] = Q.mul(Q.conj(parent), Q.mul(Q.from_yaw(3 * turn), g[:, ia]))
+    pos = P.plant_feet(swivel, contacts, hold=0).positions()
+    net = swivel.positions()
+    off = [pos[:, JOINT_INDEX["left_foot"], :2] - pos[:, ia, :2],
+           net[:, JOINT_INDEX["left_foot"], :2] - net[:, ia, :2]]
+    h, nh = (np.degrees(np.unwrap(np.arctan2(v[:, 1], v[:, 0]))) for v in off)
+    assert np.abs(h[s:up] - nh[s:up]).max() < np.degrees(P.HELD_TURN) + 0.5
+    assert np.abs(h[s:up] - h[s]).max() > 30
 
 
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():
@@ -660,7 +675,9 @@ def test_a_long_raise_is_lowered_after_it():
     for kw in ({"text": "a person raises the left hand", "seconds": 3.0},
                {"text": "a person walks forward and raises the left hand", "seconds": 8.0},
                {"text": "a person waves the left hand", "seconds": 8.0},
-               {"text": "a person raises the left hand", "seconds": 8.0, "loop": True}):
+               {"text": "a person raises the left hand", "seconds": 8.0, "loop": True},
+               {"text": "a person raises both hands three times", "seconds": 8.0},
+               {"text": "a person raises the left hand and keeps it there", "seconds": 8.0}):
         assert arms(**kw) == []
     req = Request(text="a person raises the left hand", seconds=8.0, seed=1)
     m, once = generate(req)[0], pipeline.generate(req, _once=True)[0]

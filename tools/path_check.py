@@ -25,7 +25,7 @@ from core.generate import Request, generate  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.trajectory import sample_path  # noqa: E402
-from tools.sampler_check import applied, parse  # noqa: E402
+from tools.sampler_check import SETTINGS, applied, parse  # noqa: E402
 
 _S = np.linspace(0, 1, 41)
 _HALF = np.clip(2 * _S - 1, 0, 1)
@@ -52,6 +52,8 @@ def main(argv=None):
     ap.add_argument("--setting", type=parse, default={},
                     help="e.g. clearance=0,land=0,heading=0 (tools/sampler_check.py's keys)")
     args = ap.parse_args(argv)
+    if set(args.setting) - set(SETTINGS):
+        ap.error(f"--setting: only {', '.join(SETTINGS)} (guidance and steps are the requests')")
     with applied(args.setting):
         report(args)
 

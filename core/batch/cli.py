@@ -36,8 +36,16 @@ def cli_arguments(parser):
 
 
 def cli_run(args):
-    return main_with(args.jobs, args.out, force=args.force, workers=args.workers,
-                     scheduler=args.scheduler)
+    status = main_with(args.jobs, args.out, force=args.force, workers=args.workers,
+                       scheduler=args.scheduler)
+    if status == 130:
+        # The command line exits here: where the renders ran in this process, Blender's
+        # module now and then ended it by SIGINT at interpreter shutdown (status -2, not 130;
+        # tests/test_batch.py). The report is written and the staging folders are gone.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    return status
 
 
 def stage_means(results):
@@ -74,12 +82,7 @@ def main_with(jobs_file, out, force=False, workers=1, scheduler=None):
         progress.close()
         print(f"interrupted: {progress.summary()}; run the same command again to finish the "
               "rest", file=sys.stderr)
-        # Exit here: where the renders ran in this process, Blender's module now and then
-        # ended it by SIGINT at interpreter shutdown (status -2, not 130; tests/test_batch.py).
-        # The report is written and the staging folders are gone; nothing is left to do.
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(130)
+        return 130
     progress.close()
     print(f"batch: {progress.summary()}", file=sys.stderr)
     stages = stage_means(results)

@@ -63,16 +63,29 @@ RAISE_SECONDS = 2.5
 
 def raising_arms(request, periods):
     """The arms of a lone standing raise longer than RAISE_SECONDS + 1 s, to be lowered
-    after RAISE_SECONDS; [] otherwise, and where the request holds anything (a path, an edit,
-    keyframes) or loops."""
+    after RAISE_SECONDS; [] otherwise: a raise held or done again (HELD_OR_REPEATED), and
+    where the request holds anything (a path, an edit, keyframes) or loops."""
     if (len(periods) != 1 or request.seconds <= RAISE_SECONDS + 1.0 or request.loop
             or request.trajectory is not None or request.edit is not None
             or request.keyframes is not None):
         return []
     parts = periods[0]["parts"]
-    if any(not _idle(k, parts[k]) for k in LEGS):
+    arms = [k for k in ARMS if (parts[k] or "").startswith("raises")]
+    said = _words(request.text) | set().union(*(_words(parts[k]) for k in arms))
+    if any(not _idle(k, parts[k]) for k in LEGS) or said & HELD_OR_REPEATED:
         return []
-    return [k for k in ARMS if (parts[k] or "").startswith("raises")]
+    return arms
+
+
+# words that ask for a raise held up or done again, which the lowering would undo
+HELD_OR_REPEATED = {"keeps", "keep", "keeping", "holds", "hold", "holding", "times", "twice",
+                    "repeatedly", "again", "lowers", "lower", "lowering"}
+
+
+def style_of(request):
+    """The request's style, or the one its text says ("a tired man ...")."""
+    from ..text.decompose import decompose
+    return request.style or (decompose(request.text).get("style") if request.text else None)
 
 
 def both_sides(parts):

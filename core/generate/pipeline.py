@@ -116,8 +116,9 @@ def _raise_once(req, arms, progress, model):
     arms regenerated hanging from compose.RAISE_SECONDS on (the rest is the first pass's,
     bit for bit)."""
     bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
+    styled = dataclasses.replace(req, style=compose.style_of(req))     # the lowering's too
     out = []
-    for base, m, start in _second_pass(req, bases, {p: V.IDLE[p] for p in arms},
+    for base, m, start in _second_pass(styled, bases, {p: V.IDLE[p] for p in arms},
                                        compose.RAISE_SECONDS, "lowering the arm", progress,
                                        model):
         m.meta = dict(base.meta, raise_once={"arms": arms, "from_frame": start},

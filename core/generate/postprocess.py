@@ -40,18 +40,23 @@ TOE_HOLD_HEIGHT = 0.02
 AIR_FLOOR = 0.0003
 # Off the contacts, a toe moving faster than SWING_SPEEDS[0] m/s is raised toward
 # SWING_CLEARANCE m above its lowest (all of it from SWING_SPEEDS[1]), the lift widened by
-# SWING_WIDEN s each side, smoothed (Gaussian of SWING_SIGMA s) and eased onto a landing over
-# SWING_EASE s (none: the ankle dropped up to 3 cm a frame): the network's swings shuffle, a
-# toe sliding along the floor (tools/path_check.py --seeds 4 --setting ...: held-out path
-# skate 0.022 -> 0.0039 with the rest on; 2.5 cm: 0.013).
+# SWING_WIDEN s each side and smoothed (Gaussian of SWING_SIGMA s), rising and falling at most
+# SWING_RATE m/s (real ankles rise about 2 cm in the first 30 fps frame after a contact, 0.6
+# m/s; unlimited, the lift jumped 3.3 cm in a frame at any rate): the network's swings
+# shuffle, a toe sliding along the floor (tools/path_check.py --seeds 4 --setting ...:
+# held-out path skate 0.022 -> 0.0039 with the rest on; 2.5 cm: 0.013).
 SWING_CLEARANCE = 0.035
 SWING_SPEEDS = (0.3, 0.5)
-SWING_WIDEN, SWING_SIGMA, SWING_EASE = 0.07, 0.05, 0.035
+SWING_WIDEN, SWING_SIGMA, SWING_RATE = 0.07, 0.05, 0.6
 # A planted foot keeps its heading while the heel is down (_held_heading; False, an ablation:
 # held-out path skate 0.0048 -> 0.0164), easing back to the network's over the roll-off, or
 # HEADING_EASE s after the heel lifts if that is longer
 HOLD_HEADING = True
 HEADING_EASE = 0.2
+# rad: the most a held heading differs from the network's; beyond it the foot turns as the
+# network's (a turn in place pivots on the feet: held without a limit, the ankle twisted
+# ~100 deg, "a person turns around")
+HELD_TURN = np.radians(25.0)
 # s: a contact run starts up to this much earlier while the toe is already on the floor (the
 # network's foot lands early and slides into its contact: held-out path skate 0.0089 ->
 # 0.0048; 0.2 s: the same, and FID 130.2 -> 132.8, tools/sampler_check.py land=0.2)
@@ -290,7 +295,7 @@ def _held_heading(foot, heel, runs, fps):
         if not len(flat):
             continue
         a, b = flat[0], flat[-1] + 1
-        turn[a:b] = psi[a] - psi[a:b]
+        turn[a:b] = np.clip(psi[a] - psi[a:b], -HELD_TURN, HELD_TURN)
         n = min(max(e - b, ease), nxt - b)
         if n > 0:
             w = 0.5 * (1 + np.cos(np.pi * np.arange(1, n + 1) / (n + 1)))
@@ -343,14 +348,13 @@ def _swing_lift(toe, runs, fps):
     pad = np.pad(need, r)
     need = np.max([pad[k:k + len(need)] for k in range(2 * r + 1)], axis=0)
     lift = np.where(free, gaussian(need[:, None], SWING_SIGMA * fps)[:, 0], 0.0)
-    # eased out onto each run's first frame (SWING_EASE s), so the foot lands softly; at a
-    # toe-off it rises at once, as real ankles do (about 2 cm in the first 30 fps frame)
-    n = int(round(SWING_EASE * fps))
-    f = np.arange(len(toe))
-    ahead = np.full(len(toe), n + 1.0)
-    for s, _ in runs:
-        ahead = np.where((f < s) & (s - f < ahead), s - f, ahead)
-    return lift * np.clip(ahead / (n + 1), 0, 1)
+    # at most SWING_RATE m/s up off the toe and down onto a landing, at any frame rate
+    step = SWING_RATE / fps
+    for f in range(1, len(lift)):
+        lift[f] = min(lift[f], lift[f - 1] + step)
+    for f in range(len(lift) - 2, -1, -1):
+        lift[f] = min(lift[f], lift[f + 1] + step)
+    return lift
 
 
 def _fill_between(shift, runs, air):
