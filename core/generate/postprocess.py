@@ -267,9 +267,9 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
         if not runs:
             continue
-        turn = (_held_heading(foot, heel, runs, motion.fps) if HOLD_HEADING
-                else np.zeros(len(foot)))
-        foot = _turn_z(foot, turn)                       # as planted
+        turn = Q.from_yaw(_held_heading(foot, heel, runs, motion.fps) if HOLD_HEADING
+                          else np.zeros(len(foot)))
+        foot = Q.rotate(turn, foot)                      # as planted
         shift = np.full_like(a_net, np.nan)
         for s, e in runs:
             shift[s:e] = _planted_ankle(a_net[s:e], foot[s:e], heel[s:e]) - a_net[s:e]
@@ -277,7 +277,7 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         target = a_net + _fill_between(shift, runs, air)
         target[:, 2] += _swing_lift(target + foot, runs, motion.fps)
         out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                           target, pos, g, Q.mul(Q.from_yaw(turn), g[:, JOINT_INDEX[ankle]]))
+                           target, pos, g, Q.mul(turn, g[:, JOINT_INDEX[ankle]]))
     return out
 
 
@@ -301,12 +301,6 @@ def _held_heading(foot, heel, runs, fps):
             w = 0.5 * (1 + np.cos(np.pi * np.arange(1, n + 1) / (n + 1)))
             turn[b:b + n] = turn[b - 1] * w
     return turn
-
-
-def _turn_z(v, angle):
-    """(T, 3) vectors turned about the vertical by (T,) angles."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1], v[:, 2]], 1)
 
 
 def _planted_ankle(ankle, foot, heel):
