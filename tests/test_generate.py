@@ -20,7 +20,7 @@ from core.generate import postprocess as P
 from core.generate import representation as R
 from core.generate.sampler import MODEL_DIR, Model, get_model
 from core.motion import load_npz, save_npz
-from core.skeleton import JOINT_INDEX, PART_INDICES
+from core.skeleton import JOINT_INDEX, PART_INDICES, TOES
 
 
 @pytest.fixture(scope="module")
@@ -650,6 +650,45 @@ def test_a_planted_foot_keeps_its_heading_while_the_heel_is_down(walk):
     h, nh = (np.degrees(np.unwrap(np.arctan2(v[:, 1], v[:, 0]))) for v in off)
     assert np.abs(h[s:up] - nh[s:up]).max() < np.degrees(P.HELD_TURN) + 0.5
     assert np.abs(h[s:up] - h[s]).max() > 30
+
+
+def test_a_free_motion_stands_on_its_stance_not_on_one_dip(walk):
+    m = walk.slice(0, 120).grounded()
+    contacts = m.foot_contacts()
+    floating = m.copy()
+    floating.root_translation[:, 2] += 0.03        # the network's stance floats 3 cm ...
+    floating.root_translation[50:53, 2] -= 0.05    # ... but for one dip of 3 frames
+    toes = lambda x: x.positions()[:, list(TOES), 2]  # noqa: E731
+    stance = lambda x: np.percentile(toes(x)[contacts[:, [1, 3]]], 50)  # noqa: E731
+    assert abs(stance(P.ground_on_stance(floating, contacts)) - stance(m)) < 0.005
+    assert stance(floating.grounded()) - stance(m) > 0.015      # the clip's lowest toe: lifted
+    jumping = P.ground_on_stance(floating, np.zeros_like(contacts))   # no toe contact at all
+    assert abs(toes(jumping).min()) < 1e-9
+
+
+def test_planted_feet_are_kept_above_the_floor(walk):
+    m = walk.slice(0, 120).grounded()
+    contacts = m.foot_contacts()
+    dipped = m.copy()
+    dipped.root_translation[40:47, 2] -= 0.03       # every joint, both toes, 3 cm down
+    toes = lambda x: x.positions()[:, list(TOES), 2]  # noqa: E731
+    assert toes(dipped).min() < -0.02 and toes(P.plant_feet(dipped, contacts)).min() < -0.005
+    kept = P.plant_feet(dipped, contacts, floor=0.0)
+    assert toes(kept).min() > -1e-4
+    legs = set(PART_INDICES["left_leg"] + PART_INDICES["right_leg"])
+    others = [j for j in range(22) if j not in legs]
+    assert np.array_equal(kept.rotations[:, others], dipped.rotations[:, others])
+    assert np.array_equal(kept.root_translation, dipped.root_translation)
+
+
+@pytest.mark.parametrize("kw", [
+    {"text": "a person walks forward"},
+    {"text": "a person walks", "trajectory": {"points": [[0, 0], [1.5, -1.5], [0, -3]]}}])
+def test_generated_feet_stand_on_the_floor_and_never_under_it(kw):
+    m = gen(seconds=4.0, **kw)[0]
+    toes = m.positions()[:, list(TOES), 2]
+    assert toes.min() > -1e-4
+    assert np.percentile(toes.min(axis=1), 25) < 0.01         # standing on it, not above
 
 
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():

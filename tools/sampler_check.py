@@ -8,7 +8,8 @@ A SETTING is comma-separated key=value pairs (missing keys keep the product's va
 guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), start=0.9
 (pipeline.GUIDANCE_START), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035
 (postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
-(postprocess.HOLD_HEADING; 0: off); `tools/path_check.py --setting` takes the same. For
+(postprocess.HOLD_HEADING; 0: off), stance=25 (postprocess.STANCE_FLOOR), floor=1
+(postprocess.KEEP_ABOVE_FLOOR; 0: off); `tools/path_check.py --setting` takes the same. For
 each: FID against the val split, R@3, jerk and skate on the bench's 310 held-out captions (as
 `make bench` computes them); "travel", the generated clips' mean ground speed over their real
 clips' on the captions whose real clip travels (over 0.5 m/s); and the part accuracy of the
@@ -31,11 +32,13 @@ from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 
 KEYS = {"guidance": float, "steps": int, "solver": str, "start": float, "ground": float,
-        "clearance": float, "land": float, "heading": lambda v: bool(int(v))}
+        "clearance": float, "land": float, "heading": lambda v: bool(int(v)),
+        "stance": float, "floor": lambda v: bool(int(v))}
 SETTINGS = {"solver": (sampler, "SOLVER"), "start": (pipeline, "GUIDANCE_START"),
             "ground": (pipeline, "TRAJECTORY_GUIDANCE"),
             "clearance": (postprocess, "SWING_CLEARANCE"), "land": (postprocess, "LAND_EARLY"),
-            "heading": (postprocess, "HOLD_HEADING")}
+            "heading": (postprocess, "HOLD_HEADING"), "stance": (postprocess, "STANCE_FLOOR"),
+            "floor": (postprocess, "KEEP_ABOVE_FLOOR")}
 
 
 def parse(text):

@@ -334,11 +334,12 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
     if base is not None:
         free_legs = [p for p in free_legs if p in req.edit["parts"]]
     elif req.keyframes is None:
-        out = out.grounded()
+        out = P.ground_on_stance(out, contacts)
     if path is not None:             # before the feet, which then stay planted on the path
         out = P.follow_path(out, path[0], path[1])
     if free_legs and req.keyframes is None:
-        out = P.plant_feet(out, contacts, free_legs)
+        floor = 0.0 if base is None and P.KEEP_ABOVE_FLOOR else None   # grounded on it
+        out = P.plant_feet(out, contacts, free_legs, floor=floor)
     if req.loop:                     # after the feet: the loop's seam is what must be exact
         out = P.close_loop(P.close_loop(out))
         if path is not None:         # the loop spread a heading change: the path's again

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import quat as Q
 from ..footpin import contact_runs, two_bone_turns
-from ..skeleton import JOINT_INDEX, PART_INDICES
+from ..skeleton import JOINT_INDEX, PART_INDICES, TOES
 from .representation import CONTACTS, split_pelvis
 
 # seam blend inside an edited range: 0.25 s left the bench's edits at 2.25x the base's
@@ -61,6 +61,28 @@ HELD_TURN = np.radians(25.0)
 # network's foot lands early and slides into its contact: held-out path skate 0.0089 ->
 # 0.0048; 0.2 s: the same, and FID 130.2 -> 132.8, tools/sampler_check.py land=0.2)
 LAND_EARLY = 0.1
+# A free motion's floor (ground_on_stance): the toes' heights on the frames the network marks
+# them in contact, at this percentile, become z = 0. The clip's lowest toe (Motion.grounded)
+# let one dip under a stance that floats lifted the whole body: 3 cm in a bench path walk,
+# which then read as standing (tools/floor_check.py). 25 puts the generated toes where the
+# real clips' are (float, penetration, lowest toe; FID 128.0 -> 121.1, tools/sampler_check.py)
+STANCE_FLOOR = 25
+# The feet of a motion grounded so are kept above z = 0 (plant_feet's floor; False, an
+# ablation: toes up to 3 cm under the floor for a few frames)
+KEEP_ABOVE_FLOOR = True
+
+
+def ground_on_stance(motion, contacts, percentile=None):
+    """Shifted vertically so that the feet stand on z = 0: the toes' heights over their
+    contact frames (contacts (T, 4) as plant_feet's) at `percentile` (STANCE_FLOOR); the
+    lowest toe over the clip where the network marks no toe contact at all (a jump, say)."""
+    out = motion.copy()
+    toes = motion.positions()[:, list(TOES), 2]
+    stance = toes[contacts[:, [1, 3]]]
+    pct = STANCE_FLOOR if percentile is None else percentile
+    level = np.percentile(stance, pct) if len(stance) >= 4 else toes.min()
+    out.root_translation[:, 2] -= float(level)
+    return out
 
 
 def smooth_features(x, sigmas=None):
@@ -243,7 +265,8 @@ def land_while_low(contact, toe_height, height, frames):
     return out
 
 
-def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_HEIGHT):
+def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_HEIGHT,
+               floor=None):
     """Plant each free leg's foot during its contact runs (contacts (T, 4): left ankle, left
     toe, right ankle, right toe), each run held on while the toe stays within `hold` m of its
     lowest (hold_while_low; 0: no hold), by two-bone IK on hip and knee on every frame; the
@@ -251,7 +274,8 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
     run the ankle keeps still while the heel is down, then the foot rolls off about its toe
     (_planted_ankle). Between runs the ankle's shift from the network's changes only while
     the toe is off the floor (_fill_between), and a fast toe is lifted clear of the floor
-    (_swing_lift)."""
+    (_swing_lift). floor: a height (m) the network's toes are first lifted to where they dip
+    under it (_above_floor; None: as they are)."""
     out = motion.copy()
     # One FK for both legs: IK on one leg changes nothing up the other leg's chain.
     pos, g = motion.positions(), motion.global_rotations()
@@ -259,6 +283,9 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         hip, knee, ankle, toe, cols = LEGS[leg]
         a_net, toe_z = pos[:, JOINT_INDEX[ankle]], pos[:, JOINT_INDEX[toe], 2]
         foot = pos[:, JOINT_INDEX[toe]] - a_net          # ankle to toe, in world
+        if floor is not None:
+            up = _above_floor(toe_z - floor, motion.fps)
+            a_net, toe_z = a_net + up[:, None] * [0, 0, 1], toe_z + up
         heel = contacts[:, cols[0]]
         c = heel | contacts[:, cols[1]]
         if hold:
@@ -275,6 +302,8 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
             shift[s:e] = _planted_ankle(a_net[s:e], foot[s:e], heel[s:e]) - a_net[s:e]
         air = np.maximum(toe_z - toe_z.min() - TOE_HOLD_HEIGHT, 0.0)
         target = a_net + _fill_between(shift, runs, air)
+        if floor is not None:      # the roll-off's heights too; then the swings clear it
+            target[:, 2] += _above_floor(target[:, 2] + foot[:, 2] - floor, motion.fps)
         target[:, 2] += _swing_lift(target + foot, runs, motion.fps)
         out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
                            target, pos, g, Q.mul(turn, g[:, JOINT_INDEX[ankle]]))
@@ -338,10 +367,7 @@ def _swing_lift(toe, runs, fps):
     lo, hi = SWING_SPEEDS
     want = toe[:, 2].min() + SWING_CLEARANCE * np.clip((speed - lo) / (hi - lo), 0, 1)
     need = np.where(free, np.maximum(want - toe[:, 2], 0.0), 0.0)
-    r = int(round(SWING_WIDEN * fps))
-    pad = np.pad(need, r)
-    need = np.max([pad[k:k + len(need)] for k in range(2 * r + 1)], axis=0)
-    lift = np.where(free, gaussian(need[:, None], SWING_SIGMA * fps)[:, 0], 0.0)
+    lift = np.where(free, _widened(need, fps), 0.0)
     # at most SWING_RATE m/s up off the toe and down onto a landing, at any frame rate
     step = SWING_RATE / fps
     for f in range(1, len(lift)):
@@ -349,6 +375,25 @@ def _swing_lift(toe, runs, fps):
     for f in range(len(lift) - 2, -1, -1):
         lift[f] = min(lift[f], lift[f + 1] + step)
     return lift
+
+
+def _widened(need, fps):
+    """(T,) heights `need` widened by SWING_WIDEN s each side and smoothed (SWING_SIGMA s), so
+    a lift starts before the frames that need it and ends after them."""
+    r = int(round(SWING_WIDEN * fps))
+    pad = np.pad(need, r)
+    need = np.max([pad[k:k + len(need)] for k in range(2 * r + 1)], axis=0)
+    return gaussian(need[:, None], SWING_SIGMA * fps)[:, 0]
+
+
+def _above_floor(toe_z, fps):
+    """(T,) heights (m) that lift a toe (T,) to z = 0 wherever it is below, eased in and out
+    (_widened): the network's feet dip under the floor they stand on now and then, a few
+    frames at a time."""
+    need = np.maximum(-toe_z, 0.0)
+    if not need.any():
+        return need
+    return np.maximum(_widened(need, fps), need)
 
 
 def _fill_between(shift, runs, air):
