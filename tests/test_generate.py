@@ -457,6 +457,9 @@ def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monke
              model=model)
     assert rows == [2] + [4] * 9              # step 1 of 10 at t = 999: conditional rows only
     rows.clear()
+    generate(Request(text="a person walks forward", seconds=2.0, variations=2), model=model)
+    assert rows == [2] + [4] * 19             # the preset's 20 steps: the first alone, too
+    rows.clear()
     path = {"points": [[0, 0], [0, -3]], "facing": None}
     generate(Request(text="a person walks", seconds=2.0, trajectory=path, steps=10), model=model)
     assert rows == [2] * 10                   # a path: guided from the first step

@@ -5,8 +5,8 @@ steps, the feet's swing lift, early landing and held heading.
         SETTING [SETTING ...]
 
 A SETTING is comma-separated key=value pairs (missing keys keep the product's values):
-guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), start=0.9
-(pipeline.GUIDANCE_START), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035
+guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), unguided=1
+(pipeline.UNGUIDED_STEPS; before the twelfth session a noise level, start=0.9), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035
 (postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
 (postprocess.HOLD_HEADING; 0: off), stance=25 (postprocess.STANCE_FLOOR), floor=1
 (postprocess.KEEP_ABOVE_FLOOR; 0: off); `tools/path_check.py --setting` takes the same. For
@@ -31,10 +31,10 @@ from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 
-KEYS = {"guidance": float, "steps": int, "solver": str, "start": float, "ground": float,
+KEYS = {"guidance": float, "steps": int, "solver": str, "unguided": int, "ground": float,
         "clearance": float, "land": float, "heading": lambda v: bool(int(v)),
         "stance": float, "floor": lambda v: bool(int(v))}
-SETTINGS = {"solver": (sampler, "SOLVER"), "start": (pipeline, "GUIDANCE_START"),
+SETTINGS = {"solver": (sampler, "SOLVER"), "unguided": (pipeline, "UNGUIDED_STEPS"),
             "ground": (pipeline, "TRAJECTORY_GUIDANCE"),
             "clearance": (postprocess, "SWING_CLEARANCE"), "land": (postprocess, "LAND_EARLY"),
             "heading": (postprocess, "HOLD_HEADING"), "stance": (postprocess, "STANCE_FLOOR"),

@@ -85,7 +85,7 @@ def _setting(module, name, value):
 
 
 def diffusion_guided_from_start(task, seed=0):
-    with _setting(pipeline, "GUIDANCE_START", 1.0):
+    with _setting(pipeline, "UNGUIDED_STEPS", 0):
         return _run(task, seed)
 
 
@@ -95,7 +95,7 @@ def diffusion_network_path(task, seed=0):
 
 
 def diffusion_unguided_start_always(task, seed=0):
-    with _setting(pipeline, "_guide_below", lambda req: pipeline.GUIDANCE_START):
+    with _setting(pipeline, "_unguided", lambda req: pipeline.UNGUIDED_STEPS):
         return _run(task, seed)
 
 

@@ -26,14 +26,16 @@ from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
 TRAJECTORY_GUIDANCE = 1.0
-# Free generation is guided below this noise level (t / T) only: the first, pure-noise step
-# runs unguided (guidance there extrapolates toward the text's average motion: make bench,
-# the ablation row "guided from the first step" against the shipped row, same weights: FID
-# 329 -> 265, style 0.73 -> 0.87). Requests with known values (a path, an edit, keyframes)
-# are guided from the start: without it a path's legs read as walking less often (previous
-# weights, bench path tasks, 3 seeds: 0.92 -> 0.67) and held-out edits were heard less
-# (previous weights, tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
-GUIDANCE_START = 0.9
+# Free generation runs its first, pure-noise step unguided (guidance there extrapolates
+# toward the text's average motion: make bench, the ablation row "guided from the first
+# step" against the shipped row, same weights: FID 329 -> 265, style 0.73 -> 0.87). Counted
+# in steps: as a noise level (t / T <= 0.9) it left the first two of 20 steps unguided once
+# the preset went from 10 steps to 20 (FID 124.0 against 109.6, BENCHMARKS.md "One unguided
+# step"). Requests with known values (a path, an edit, keyframes) are guided from the start:
+# without it a path's legs read as walking less often (previous weights, bench path tasks,
+# 3 seeds: 0.92 -> 0.67) and held-out edits were heard less (previous weights,
+# tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
+UNGUIDED_STEPS = 1
 # A regional edit starts from a draft: the edited parts generated freely (nothing known, the
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
 # around them. Denoised from pure noise, the known body predicts its own arm (a walk's swing)
@@ -86,14 +88,14 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     elif req.edit is not None and EDIT_DRAFT_STRENGTH < 1.0:
         draft = _sample_windows(model, req, known, np.zeros_like(mask), vec, null,
                                 frame_period, seeds, progress, span=(0.05, 0.35),
-                                guide_below=GUIDANCE_START)
+                                unguided=UNGUIDED_STEPS)
         # the draft's edited channels on the base; its ground path is not the base's
         take = ~mask
         take[:, R.ROOT.start:R.HEADING.stop] = False
         x_init = np.where(take[None], draft, known[None])
         strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                        x_init, strength, span, _guide_below(req))
+                        x_init, strength, span, _unguided(req))
     t2 = time.perf_counter()
 
     _report(progress, 0.95, "post-processing")
@@ -239,7 +241,7 @@ def _constraints(req, L, n_out, fps_m, fps_out):
 
 
 def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                    x_init=None, strength=1.0, span=(0.05, 0.95), guide_below=1.0):
+                    x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0):
     """(K, L, F) features in the constraints' ground frame, window by window; x_init (K, L,
     F): where to start from (SDEdit at `strength`); progress is reported over `span`."""
     L, W = known.shape[0], model.window
@@ -284,14 +286,14 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength if init is not None else 1.0,
-                          progress=progress, progress_span=wspan, guide_below=guide_below)
+                          progress=progress, progress_span=wspan, unguided=unguided)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
 
 
-def _guide_below(req):
-    return GUIDANCE_START if _free(req) else 1.0
+def _unguided(req):
+    return UNGUIDED_STEPS if _free(req) else 0
 
 
 def _free(req):

@@ -76,7 +76,7 @@ class Model:
 
     def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
                strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None,
-               guide_below=1.0, solver=None):
+               unguided=0, solver=None):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
         guidance: one scale, or one per channel (F,). known (K, L, F) or (L, F) raw values
@@ -84,8 +84,8 @@ class Model:
         (K, L, F): a motion to start from (SDEdit) at noise level `strength` (1 = pure noise).
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
         whatever src becomes (a loop: the last pose is the first), updated every step.
-        guide_below: guidance only on steps at noise t / T <= this; the others run the
-        conditional rows alone. solver: "ddim", "dpm2m" or "eta<e>" (stochastic DDIM, e.g.
+        unguided: the first this many steps from pure noise run the conditional rows alone
+        (none when starting from `init`). solver: "ddim", "dpm2m" or "eta<e>" (stochastic DDIM, e.g.
         "eta0.5"; SOLVER when None)."""
         solver = solver or SOLVER
         if solver not in ("ddim", "dpm2m") and not solver.startswith("eta"):
@@ -131,8 +131,9 @@ class Model:
         x = x.astype(np.float32)
         prev = None
         lo, hi = progress_span
+        unguided = unguided if init is None else 0
         for i, t in enumerate(times):
-            if guided and t / T <= guide_below:
+            if guided and i >= unguided:
                 out = self.run({"x_t": np.concatenate([x, x]),
                                 "t": np.full(rows, t / T, np.float32), **feeds})
                 x0 = out[K:] + guidance * (out[:K] - out[K:])
