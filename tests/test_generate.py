@@ -271,8 +271,16 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("a person walks forward", None), ("a person walks forward and turns left", None),
     ("a person runs backwards", None),                   # no data of it: left to the network
     ("a person walks backwards, then waves", None),      # two periods
-    ("a person waves the left hand", None)])
-def test_a_lone_backward_or_sideways_walk_implies_its_path(text, end):
+    ("a person waves the left hand", None),
+    ("a person walks forward about 3 metres", (0.0, -3.0)),          # a said distance
+    ("a woman runs forward about 9 metres", (0.0, -9.0)),
+    ("somebody walks forward 10 feet", (0.0, -3.048)),
+    ("walks backwards 3 meters", (0.0, 3.0)),
+    ("a person walks forward 2 km", None),               # no walk is that fast: the network's
+    ("a person walks backwards 60 metres", (0.0, 5.4)),  # ... and backward, the usual speed
+    ("a person runs backwards 3 metres", None),
+    ("a person walks forward and turns left about 3 metres", None)])
+def test_a_lone_backward_sideways_or_measured_walk_implies_its_path(text, end):
     from core.generate import compose
     req = Request(text=text, seconds=6.0).validated()[0]
     path = compose.implied_path(req, compose.plan(req))
@@ -281,6 +289,15 @@ def test_a_lone_backward_or_sideways_walk_implies_its_path(text, end):
         assert path["facing"] == 0.0 and path["points"][0] == [0.0, 0.0]
         held = Request(text=text, seconds=6.0, trajectory={"points": [[0, 0], [1, 0]]})
         assert compose.implied_path(held.validated()[0], compose.plan(req)) is None
+
+
+@pytest.mark.parametrize("text, seconds, metres", [
+    ("a person walks forward about 3 metres", 3.0, 3.0),
+    ("a tired man runs forward about 8 metres", 4.0, 8.0)])
+def test_a_said_distance_is_walked(text, seconds, metres):
+    m = gen(text=text, seconds=seconds)[0]
+    travel = m.root_translation[-1, :2] - m.root_translation[0, :2]
+    assert travel == pytest.approx([0.0, -metres], abs=1e-6)
 
 
 def test_walking_backwards_goes_backwards_facing_forward():

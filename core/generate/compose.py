@@ -152,24 +152,31 @@ def _said_alone(text):
 # speed (walk-back 0.86 m/s, walk-left / walk-right 0.98).
 IMPLIED_SPEED = 0.9
 # ground directions (x, y) in the request's frame, facing -Y: the character's left is +X
-IMPLIED_DIRECTIONS = {"backward": (0.0, 1.0), "backwards": (0.0, 1.0), "left": (1.0, 0.0),
-                      "right": (-1.0, 0.0)}
+IMPLIED_DIRECTIONS = {"forward": (0.0, -1.0), "backward": (0.0, 1.0), "backwards": (0.0, 1.0),
+                      "left": (1.0, 0.0), "right": (-1.0, 0.0)}
 WALK_WORDS = {"walk", "walks", "walking", "step", "steps", "stepping"}
+RUN_WORDS = {"run", "runs", "running"}
 SIDEWAYS = {"sideways", "sidestep", "sidesteps", "sidestepping"}
+# A said distance ("walks forward about 3 metres") is walked: the network alone strides its
+# own length (3 m asked in 3 s: 1.7-2.3 m walked; 8 m in 5 s: 4.1-5.2 m). Only at a ground
+# speed the data's walks and runs have: outside it the words and the length disagree, and
+# the network is left to choose.
+DISTANCE_SPEEDS = (0.3, 4.0)
 
 
 def implied_path(request, periods):
     """The straight path (contract trajectory JSON, facing forward) a request implies: one
-    period whose trajectory moves backward, or sideways to one side (the side may be only in
-    the sentence), and whose legs walk or step; None otherwise, and for requests that already
-    hold the ground path (a path, an edit base, keyframes)."""
+    period whose legs walk (or run, forward) and whose trajectory moves a said distance
+    (DISTANCE_SPEEDS), or moves backward, or sideways to one side (the side may be only in
+    the sentence); None otherwise, and for requests that already hold the ground path (a
+    path, an edit base, keyframes)."""
     if (len(periods) != 1 or request.trajectory is not None or request.edit is not None
             or request.keyframes is not None):
         return None
     parts = periods[0]["parts"]
     said = _words(parts.get("trajectory"))
     legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
-    if "moves" not in said or said & {"turning", "turns", "turn"} or not legs & WALK_WORDS:
+    if "moves" not in said or said & {"turning", "turns", "turn"}:
         return None
     text = _words(periods[0]["text"]) | said | legs
     ways = [w for w in IMPLIED_DIRECTIONS if w in said]
@@ -179,9 +186,32 @@ def implied_path(request, periods):
     # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
     if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS):
         return None
-    dx, dy = IMPLIED_DIRECTIONS[ways[0]]
-    d = IMPLIED_SPEED * float(request.seconds)
-    return {"points": [[0.0, 0.0], [round(dx * d, 4), round(dy * d, 4)]], "facing": 0.0}
+    gait = WALK_WORDS | (RUN_WORDS if ways[0] == "forward" else set())
+    metres = said_distance(parts.get("trajectory"))
+    if not legs & gait or (ways[0] == "forward" and metres is None):
+        return None
+    seconds = float(request.seconds)
+    if metres is not None and not DISTANCE_SPEEDS[0] <= metres / seconds <= DISTANCE_SPEEDS[1]:
+        return None if ways[0] == "forward" else _straight(ways[0], IMPLIED_SPEED * seconds)
+    return _straight(ways[0], metres if metres is not None else IMPLIED_SPEED * seconds)
+
+
+def _straight(way, metres):
+    dx, dy = IMPLIED_DIRECTIONS[way]
+    return {"points": [[0.0, 0.0], [round(dx * metres, 4), round(dy * metres, 4)]],
+            "facing": 0.0}
+
+
+def said_distance(text):
+    """Metres a part text says ("moves forward about 3 metres", "10 feet"), or None."""
+    words = (text or "").lower().split()
+    for number, unit in zip(words, words[1:]):
+        if unit in V.DISTANCE_UNITS:
+            try:
+                return float(number) * V.DISTANCE_UNITS[unit]
+            except ValueError:
+                continue
+    return None
 
 
 def _words(text):
