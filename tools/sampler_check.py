@@ -6,8 +6,8 @@ steps, the feet's swing lift, early landing and held heading.
 
 A SETTING is comma-separated key=value pairs (missing keys keep the product's values):
 guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), unguided=1
-(pipeline.UNGUIDED_STEPS; before the twelfth session a noise level, start=0.9), ground=1.0 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035
-(postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
+(pipeline.UNGUIDED_STEPS; before the twelfth session a noise level, start=0.9), ground=1.0
+(pipeline.TRAJECTORY_GUIDANCE), clearance=0.035 (postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
 (postprocess.HOLD_HEADING; 0: off), stance=25 (postprocess.STANCE_FLOOR), floor=1
 (postprocess.KEEP_ABOVE_FLOOR; 0: off); `tools/path_check.py --setting` takes the same. For
 each: FID against the val split, R@3, jerk and skate on the bench's 310 held-out captions (as

@@ -65,10 +65,11 @@ LAND_EARLY = 0.1
 # them in contact, at this percentile, become z = 0. The clip's lowest toe (Motion.grounded)
 # let one dip under a stance that floats lifted the whole body: 3 cm in a bench path walk,
 # which then read as standing (tools/floor_check.py). 25 puts the generated toes where the
-# real clips' are (float, penetration, lowest toe; FID 128.0 -> 121.1, tools/sampler_check.py)
+# real clips' are (float, penetration, lowest toe; FID 128.0 -> 124.0 with the floor below,
+# tools/sampler_check.py stance=...)
 STANCE_FLOOR = 25
 # The feet of a motion grounded so are kept above z = 0 (plant_feet's floor; False, an
-# ablation: toes up to 3 cm under the floor for a few frames)
+# ablation: FID 121.1, but path walks' toes up to 3 cm under the floor for a few frames)
 KEEP_ABOVE_FLOOR = True
 
 
