@@ -731,6 +731,11 @@ def test_a_long_raise_is_lowered_after_it():
         return compose.raising_arms(req, compose.plan(req))
     assert arms(text="a person raises the left hand", seconds=8.0) == ["left_arm"]
     assert arms(text="a tired man raises both hands", seconds=6.0) == ["left_arm", "right_arm"]
+    # a part text in other words is kept as given, and still read as a raise
+    assert arms(parts={"right_arm": "lifts the right arm up high"}, seconds=6.0) == ["right_arm"]
+    assert arms(parts={"left_arm": "puts the left hand up"}, seconds=6.0) == ["left_arm"]
+    assert arms(parts={"left_arm": "holds up the left hand"}, seconds=6.0) == []     # held
+    assert arms(parts={"right_arm": "waves the right hand"}, seconds=6.0) == []
     for kw in ({"text": "a person raises the left hand", "seconds": 3.0},
                {"text": "a person walks forward and raises the left hand", "seconds": 8.0},
                {"text": "a person waves the left hand", "seconds": 8.0},

@@ -70,11 +70,20 @@ def raising_arms(request, periods):
             or request.keyframes is not None):
         return []
     parts = periods[0]["parts"]
-    arms = [k for k in ARMS if (parts[k] or "").startswith("raises")]
-    said = _words(request.text) | set().union(*(_words(parts[k]) for k in arms))
-    if any(not _idle(k, parts[k]) for k in LEGS) or said & HELD_OR_REPEATED:
+    if any(not _idle(k, parts[k]) for k in LEGS):
         return []
-    return arms
+    arms = [k for k in ARMS if _raises(k, parts[k])]
+    said = _words(request.text) | set().union(*(_words(parts[k]) for k in arms))
+    return [] if said & HELD_OR_REPEATED else arms
+
+
+def _raises(arm, text):
+    """Whether an arm's text raises it: said so, or in words the decomposer reads as a raise
+    ("lifts the right arm up high": given part texts are kept as given)."""
+    if (text or "").startswith("raises"):
+        return True
+    parts = _said_alone(text) if text else None
+    return bool(parts) and parts[arm].startswith("raises")
 
 
 # words that ask for a raise held up or done again, which the lowering would undo
