@@ -279,6 +279,10 @@ CASES = [
     ("a zombie shambles forward with both arms stretched out", None,
      [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward",
       "la": ("stretched out", "!swing"), "ra": ("stretched out", "!swing")}]),
+    ("a person walks to the left about 2 metres", None,       # the amount is not the path's
+     [{"ll": ("walks to the left about 2 metres", "!about about"),
+       "rl": ("walks to the left about 2 metres", "!about about"),
+       "tr": ("to the left about 2 metres", "!about about")}]),
     ("the character moonwalks backwards 5 meters", None,
      [{"ll": "walks backward 5 metres", "rl": "walks backward 5 metres", "tr": "backward",
       "w": 1.92}]),

@@ -417,8 +417,8 @@ def _path_np(words, j, blocked, unknown_verb=False):
             while (end < len(words) and end - k <= 4 and words[end].isalpha()
                    and not blocked[end] and words[end] not in V.NOUN_PHRASE_STOPS
                    and not words[end].endswith("ly") and words[end] not in V.DETERMINERS
-                   and words[end] not in V.NUMBERS and not match(
-                       lexicon().manner, words, end)[0]):
+                   and words[end] not in V.NUMBERS and words[end] not in V.APPROXIMATE_WORDS
+                   and not match(lexicon().manner, words, end)[0]):   # "... about 2 metres"
                 end += 1
             if end > k + 1:
                 return end - j, " ".join(words[j:end])
