@@ -279,7 +279,11 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("a person walks forward 2 km", None),               # no walk is that fast: the network's
     ("a person walks backwards 60 metres", (0.0, 5.4)),  # ... and backward, the usual speed
     ("a person runs backwards 3 metres", None),
-    ("a person walks forward and turns left about 3 metres", None)])
+    ("a person walks forward and turns left about 3 metres", None),
+    ("a person walks forward 3 metres and back", None),      # it comes back: not a line
+    ("someone sprints forward 10 metres", (0.0, -10.0)),
+    ("a person walks forward 14 metres", None),              # 2.3 m/s: no walk is that fast
+    ("a person walks sideways to the right 14 metres", (-5.4, 0.0))])
 def test_a_lone_backward_sideways_or_measured_walk_implies_its_path(text, end):
     from core.generate import compose
     req = Request(text=text, seconds=6.0).validated()[0]
@@ -298,6 +302,15 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     m = gen(text=text, seconds=seconds)[0]
     travel = m.root_translation[-1, :2] - m.root_translation[0, :2]
     assert travel == pytest.approx([0.0, -metres], abs=1e-6)
+
+
+@pytest.mark.parametrize("text, metres", [
+    ("moves forward about 3 metres", 3.0), ("moves forward 10 feet", 3.048),
+    ("moves forward 3m", 3.0), ("moves forward three metres.", 3.0),
+    ("moves forward a metre", 1.0), ("moves forward", None), ("moves forward 2 times", None)])
+def test_a_said_distance_is_read_as_typed(text, metres):
+    from core.generate import compose
+    assert compose.said_distance(text) == (None if metres is None else pytest.approx(metres))
 
 
 def test_walking_backwards_goes_backwards_facing_forward():
@@ -703,7 +716,8 @@ def test_planted_feet_are_kept_above_the_floor(walk):
 
 @pytest.mark.parametrize("kw", [
     {"text": "a person walks forward"},
-    {"text": "a person walks", "trajectory": {"points": [[0, 0], [1.5, -1.5], [0, -3]]}}])
+    {"text": "a person walks", "trajectory": {"points": [[0, 0], [1.5, -1.5], [0, -3]]}},
+    {"text": "a person jogs in a circle", "fps": 3}])    # stances of one frame: none planted
 def test_generated_feet_stand_on_the_floor_and_never_under_it(kw):
     m = gen(seconds=4.0, **kw)[0]
     toes = m.positions()[:, list(TOES), 2]

@@ -8,6 +8,8 @@ part texts, in the model's slot order. Frames are split among periods by their w
 A period the data has no clip of is said as the nearest content it has (`_as_trained`: a turn
 on its own is the data's walk-turn of that side).
 """
+import re
+
 import numpy as np
 
 from ..skeleton import PARTS
@@ -164,13 +166,16 @@ IMPLIED_SPEED = 0.9
 IMPLIED_DIRECTIONS = {"forward": (0.0, -1.0), "backward": (0.0, 1.0), "backwards": (0.0, 1.0),
                       "left": (1.0, 0.0), "right": (-1.0, 0.0)}
 WALK_WORDS = {"walk", "walks", "walking", "step", "steps", "stepping"}
-RUN_WORDS = {"run", "runs", "running"}
+RUN_WORDS = {"run", "runs", "running", "jog", "jogs", "jogging", "sprint", "sprints",
+             "sprinting", "dash", "dashes", "dashing"}
 SIDEWAYS = {"sideways", "sidestep", "sidesteps", "sidestepping"}
 # A said distance ("walks forward about 3 metres") is walked: the network alone strides its
 # own length (3 m asked in 3 s: 1.7-2.3 m walked; 8 m in 5 s: 4.1-5.2 m). Only at a ground
-# speed the data's walks and runs have: outside it the words and the length disagree, and
-# the network is left to choose.
-DISTANCE_SPEEDS = (0.3, 4.0)
+# speed (m/s) the data's walks or runs have (walks 0.5-1.5, runs 1.7-3.6): outside it the
+# words and the length disagree, and the network is left to choose.
+DISTANCE_SPEEDS = {"walk": (0.3, 2.0), "run": (1.0, 5.0)}
+# words that take a said distance back ("walks forward 3 metres and back"): no straight path
+RETURN_WORDS = {"back", "return", "returns", "returning", "forth"}
 
 
 def implied_path(request, periods):
@@ -195,12 +200,15 @@ def implied_path(request, periods):
     # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
     if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS):
         return None
-    gait = WALK_WORDS | (RUN_WORDS if ways[0] == "forward" else set())
+    gait = "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
     metres = said_distance(parts.get("trajectory"))
-    if not legs & gait or (ways[0] == "forward" and metres is None):
+    if ways[0] == "forward" and (metres is None or gait is None or text & RETURN_WORDS):
+        return None
+    if ways[0] != "forward" and gait != "walk":
         return None
     seconds = float(request.seconds)
-    if metres is not None and not DISTANCE_SPEEDS[0] <= metres / seconds <= DISTANCE_SPEEDS[1]:
+    lo, hi = DISTANCE_SPEEDS[gait]
+    if metres is not None and not lo <= metres / seconds <= hi:
         return None if ways[0] == "forward" else _straight(ways[0], IMPLIED_SPEED * seconds)
     return _straight(ways[0], metres if metres is not None else IMPLIED_SPEED * seconds)
 
@@ -212,14 +220,19 @@ def _straight(way, metres):
 
 
 def said_distance(text):
-    """Metres a part text says ("moves forward about 3 metres", "10 feet"), or None."""
-    words = (text or "").lower().split()
+    """Metres a part text says ("moves forward about 3 metres", "10 feet", "3m", "three
+    metres"), or None: the first number said with a unit of length."""
+    spaced = re.sub(r"(\d)([a-z])", r"\1 \2", (text or "").lower())
+    words = re.sub(r"[^a-z0-9. ]", " ", spaced).split()
     for number, unit in zip(words, words[1:]):
+        unit = unit.rstrip(".")
         if unit in V.DISTANCE_UNITS:
+            value = V.NUMBERS.get(number)
             try:
-                return float(number) * V.DISTANCE_UNITS[unit]
+                value = float(number.rstrip(".")) if value is None else value
             except ValueError:
                 continue
+            return value * V.DISTANCE_UNITS[unit]
     return None
 
 

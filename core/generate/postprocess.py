@@ -293,7 +293,10 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
             c = hold_while_low(c, toe_z, hold)
             c = land_while_low(c, toe_z, hold, int(round(LAND_EARLY * motion.fps)))
         runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
-        if not runs:
+        if not runs:          # nothing to plant (at a few fps, stances of one frame): the floor
+            if floor is not None and up.any():
+                out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee],
+                                   JOINT_INDEX[ankle], a_net, pos, g)
             continue
         turn = Q.from_yaw(_held_heading(foot, heel, runs, motion.fps) if HOLD_HEADING
                           else np.zeros(len(foot)))
