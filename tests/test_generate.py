@@ -725,6 +725,13 @@ def test_generated_feet_stand_on_the_floor_and_never_under_it(kw):
     assert np.percentile(toes.min(axis=1), 25) < 0.01         # standing on it, not above
 
 
+def test_a_loop_keeps_its_feet_out_of_the_floor_and_its_seam():
+    m = gen(text="a person walks backward", seconds=4.0, loop=True, seed=3)[0]
+    toes = m.positions()[:, list(TOES), 2]
+    assert toes.min() > -0.015             # the closing's spread took it to -6.5 cm before
+    assert P.loop_error(m)[0] < 0.1
+
+
 def test_planting_a_straight_leg_on_its_own_spot_changes_nothing():
     from core.motion import Motion
     from core.skeleton import REST_OFFSETS

@@ -339,11 +339,13 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
         out = P.ground_on_stance(out, contacts)
     if path is not None:             # before the feet, which then stay planted on the path
         out = P.follow_path(out, path[0], path[1])
+    floor = 0.0 if base is None and P.KEEP_ABOVE_FLOOR else None       # grounded on it
     if free_legs and req.keyframes is None:
-        floor = 0.0 if base is None and P.KEEP_ABOVE_FLOOR else None   # grounded on it
         out = P.plant_feet(out, contacts, free_legs, floor=floor)
     if req.loop:                     # after the feet: the loop's seam is what must be exact
         out = P.close_loop(P.close_loop(out))
+        if free_legs and req.keyframes is None and floor is not None:
+            out = P.close_loop(P.lift_to_floor(out, free_legs, floor))    # the closing's dips
         if path is not None:         # the loop spread a heading change: the path's again
             out = P.follow_path(out, path[0], path[1])
     if req.keyframes is not None:

@@ -381,6 +381,21 @@ def _swing_lift(toe, runs, fps):
     return lift
 
 
+def lift_to_floor(motion, legs, floor=0.0):
+    """Each leg's toe lifted to `floor` (m) wherever it is under it, by leg IK (the foot keeps
+    its world orientation): for a loop, whose closing spreads the seam's difference over the
+    clip after the feet were planted."""
+    out = motion.copy()
+    pos, g = motion.positions(), motion.global_rotations()
+    for leg in legs:
+        hip, knee, ankle, toe, _ = LEGS[leg]
+        up = _above_floor(pos[:, JOINT_INDEX[toe], 2] - floor, motion.fps)
+        if up.any():
+            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
+                               pos[:, JOINT_INDEX[ankle]] + up[:, None] * [0, 0, 1], pos, g)
+    return out
+
+
 def _widened(need, fps):
     """(T,) heights `need` widened by SWING_WIDEN s each side and smoothed (SWING_SIGMA s), so
     a lift starts before the frames that need it and ends after them."""
