@@ -295,8 +295,7 @@ def plant_feet(motion, contacts, legs=("left_leg", "right_leg"), hold=TOE_HOLD_H
         runs = [(s, e) for s, e in contact_runs(c, shortest=1) if e - s >= 2]
         if not runs:          # nothing to plant (at a few fps, stances of one frame): the floor
             if floor is not None and up.any():
-                out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee],
-                                   JOINT_INDEX[ankle], a_net, pos, g)
+                out = _lift_leg(out, leg, up, pos, g)
             continue
         turn = Q.from_yaw(_held_heading(foot, heel, runs, motion.fps) if HOLD_HEADING
                           else np.zeros(len(foot)))
@@ -388,12 +387,18 @@ def lift_to_floor(motion, legs, floor=0.0):
     out = motion.copy()
     pos, g = motion.positions(), motion.global_rotations()
     for leg in legs:
-        hip, knee, ankle, toe, _ = LEGS[leg]
-        up = _above_floor(pos[:, JOINT_INDEX[toe], 2] - floor, motion.fps)
+        up = _above_floor(pos[:, JOINT_INDEX[LEGS[leg][3]], 2] - floor, motion.fps)
         if up.any():
-            out = _two_bone_ik(out, JOINT_INDEX[hip], JOINT_INDEX[knee], JOINT_INDEX[ankle],
-                               pos[:, JOINT_INDEX[ankle]] + up[:, None] * [0, 0, 1], pos, g)
+            out = _lift_leg(out, leg, up, pos, g)
     return out
+
+
+def _lift_leg(motion, leg, up, pos, g):
+    """The leg's ankle raised by `up` (T,) m by leg IK from the world positions and rotations
+    (pos, g) it was measured on; the foot keeps its world orientation."""
+    hip, knee, ankle = (JOINT_INDEX[j] for j in LEGS[leg][:3])
+    return _two_bone_ik(motion, hip, knee, ankle, pos[:, ankle] + up[:, None] * [0, 0, 1],
+                        pos, g)
 
 
 def _widened(need, fps):
