@@ -7,7 +7,10 @@ and the FID left once the generated features' mean is moved onto the val split's
 content of the captions' real clips (largest share of the squared mean shift first): captions,
 the distance between the generated and the real clips' mean features, each side's spread
 (sqrt of the covariance trace), and mean ground speed (m/s) and pelvis height (m), generated
-and real.
+and real. Before them, the style the evaluator reads (labels merged as the vocabulary merges
+them: exhausted is tired) against the clip's, for the real and the generated motions, where
+the caption says the clip's style (as core.text.decompose reads it; no style word for normal)
+and where it does not.
 """
 import argparse
 import sys
@@ -25,6 +28,8 @@ from core.generate.adapters import task_request  # noqa: E402
 from core.generate.pipeline import generate  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
+from core.text.parser import decompose  # noqa: E402
+from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
 
 
 def spread(e):
@@ -34,6 +39,18 @@ def spread(e):
 def speed_height(m):
     r = m.root_translation
     return np.linalg.norm(np.diff(r[:, :2], axis=0), axis=1).mean() * m.fps, r[:, 2].mean()
+
+
+def style_report(ev, captions, real, gen, styles):
+    merged = lambda s: STYLE_OF_LABEL.get(s, s)  # noqa: E731
+    truth = [merged(s) for s in styles]
+    said = np.array([(decompose(t["text"])["style"] or "normal") == s
+                     for t, s in zip(captions, truth)])
+    for name, motions in (("real", real), ("generated", gen)):
+        ok = np.array([merged(c["style"]) == s for c, s in zip(ev.classify(motions), truth)])
+        print(f"style read right, {name}: {ok.mean():.3f}; where the caption says it "
+              f"{ok[said].mean():.3f} ({said.sum()}), where it does not {ok[~said].mean():.3f} "
+              f"({(~said).sum()})")
 
 
 def main(argv=None):
@@ -46,6 +63,7 @@ def main(argv=None):
     test = load(args.cache, "test")
     captions = bench.caption_tasks(test)
     contents = [c.labels["content"] for c in test if not c.labels["mirrored"]]  # as captioned
+    styles = [c.labels["style"] for c in test if not c.labels["mirrored"]]
     model = get_model(args.model)
     gen = [generate(task_request(t, bench.SEED), model=model)[0] for t in captions]
     eg, er = ev.embed(gen), ev.embed([t["real"] for t in captions])
@@ -53,6 +71,7 @@ def main(argv=None):
     print(f"FID {M.fid(eg, reference):.1f} (real clips {M.fid(er, reference):.1f}); mean term "
           f"{mean_term:.1f}; with the mean moved onto val's "
           f"{M.fid(eg - eg.mean(0) + reference.mean(0), reference):.1f}")
+    style_report(ev, captions, [t["real"] for t in captions], gen, styles)
     by = defaultdict(list)
     for i, c in enumerate(contents):
         by[c].append(i)

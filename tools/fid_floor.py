@@ -1,0 +1,69 @@
+"""What FID real motion scores when it is right only in what a label says: the floor the bench's
+FID target sits against.
+
+    .venv/bin/python tools/fid_floor.py [--draws 3] [--cache DIR]
+
+For each of the bench's held-out captions (core.bench.caption_tasks), a training clip drawn at
+random among those of the caption's clip's content and style (of its content alone where the
+training split has none of that style), cut or looped to the caption's length, and FID
+against the val split as `make bench` computes it, for --draws draws; the same with the
+content alone; and the held-out clips themselves. No generator runs: this says how much of FID a perfect sampler of the labels still leaves to
+what the captions' kinematic descriptions and the clips' own details say.
+"""
+import argparse
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
+from core import bench  # noqa: E402
+from core import metrics as M  # noqa: E402
+from core.dataset import load  # noqa: E402
+from core.evaluate import get_evaluator  # noqa: E402
+from core.generate.retrieval import loop_to_length  # noqa: E402
+from core.paths import DEFAULT_CACHE  # noqa: E402
+
+
+def draw(pool, n, rng):
+    """A clip of the pool at random, cut or looped to n frames. (Preferring clips at least n
+    long would bias the draw: a clip's length goes with its style, slow styles last longer.)"""
+    return loop_to_length(pool[int(rng.integers(len(pool)))].motion, n)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--draws", type=int, default=3, help="random draws per pool")
+    ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    args = ap.parse_args(argv)
+    ev = get_evaluator()
+    reference = ev.embed([c.motion for c in load(args.cache, "val")])
+    test, train = load(args.cache, "test"), load(args.cache, "train")
+    captions = bench.caption_tasks(test)
+    labels = [c.labels for c in test if not c.labels["mirrored"]]     # as captioned
+    by_content, by_style = defaultdict(list), defaultdict(list)
+    for c in train:
+        by_content[c.labels["content"]].append(c)
+        by_style[(c.labels["content"], c.labels["style"])].append(c)
+    real = ev.embed([t["real"] for t in captions])
+    print(f"{len(captions)} held-out captions, FID against the val split ({len(reference)} "
+          f"clips)")
+    print(f"the held-out clips themselves: {M.fid(real, reference):.1f}")
+    pools = {"content and style": lambda lb: (by_style[(lb["content"], lb["style"])]
+                                              or by_content[lb["content"]]),
+             "content alone": lambda lb: by_content[lb["content"]]}
+    for name, pool in pools.items():
+        fids = []
+        for d in range(args.draws):
+            rng = np.random.default_rng(d)
+            picked = [draw(pool(lb), int(round(t["seconds"] * t["real"].fps)), rng)
+                      for t, lb in zip(captions, labels)]
+            fids.append(M.fid(ev.embed(picked), reference))
+        print(f"training clips of the caption's {name}, {args.draws} draws: "
+              + " / ".join(f"{f:.1f}" for f in fids) + f" (mean {np.mean(fids):.1f})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
