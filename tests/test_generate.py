@@ -21,6 +21,7 @@ from core.generate import representation as R
 from core.generate.sampler import MODEL_DIR, Model, get_model
 from core.motion import load_npz, save_npz
 from core.skeleton import JOINT_INDEX, PART_INDICES, TOES
+from core.text import vocabulary as V
 
 
 @pytest.fixture(scope="module")
@@ -523,6 +524,37 @@ def test_an_edit_starts_from_its_draft_of_the_edited_parts(monkeypatch, walk):
     inside = ~mask[0]
     assert inside.any() and not inside[:, ~R.part_mask(["left_arm"])].any()
     assert np.abs(init[0][inside] - known[0][inside]).max() > 0.1
+
+
+def test_an_edit_keeps_its_drafted_arm_inside_and_makes_only_the_seams(monkeypatch, walk):
+    model = get_model()
+    calls = []
+    real_sample = Model.sample
+
+    def sample(self, *a, **kw):                   # records (known, mask), then the output
+        calls.append((a[1], a[2]))
+        calls.append(real_sample(self, *a, **kw))
+        return calls[-1]
+    monkeypatch.setattr(Model, "sample", sample)
+    base = walk.slice(0, 90)                      # 3 s at 30 fps: 60 model frames
+    edit = {"base": base, "parts": ["left_arm"], "frames": (15, 75)}   # model frames 10-49
+    generate(Request(text="waves the left hand", edit=edit, variations=2), model=model)
+    (_, _), draft, (known, mask), _ = calls
+    arm = R.part_mask(["left_arm"])
+    seam = int(round(pipeline.EDIT_SEAM_SECONDS * model.fps))
+    kept = np.zeros(60, bool)
+    kept[10 + seam:50 - seam] = True
+    seams = np.r_[10:10 + seam, 50 - seam:50]
+    for k in range(2):                             # each variation keeps its own draft's arm
+        assert mask[k][np.ix_(kept, arm)].all()
+        assert np.allclose(known[k][np.ix_(kept, arm)], draft[k][np.ix_(kept, arm)], atol=1e-9)
+        assert not mask[k][np.ix_(seams, arm)].any()
+    assert not np.allclose(draft[0][np.ix_(kept, arm)], draft[1][np.ix_(kept, arm)])
+    calls.clear()
+    generate(Request(parts={"left_arm": V.IDLE["left_arm"]}, edit=edit), model=model)
+    (_, _), _, (known, mask), _ = calls
+    assert not mask[0][10:50][:, arm].any()        # told to idle: the network makes it all
+
 
 
 

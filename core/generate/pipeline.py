@@ -43,6 +43,14 @@ UNGUIDED_STEPS = 1
 # 0.25 rather than 0.4: held-out edits on the edited frames, set 1 / set 2, 0.792 / 0.833
 # against 0.750 / 0.833 (shipped weights), 0.833 / 0.667 against 0.792 / 0.667 (previous).
 EDIT_DRAFT_STRENGTH = 0.25
+# ... and the draft's head and arms are kept as they are inside the edit, the network making
+# only the EDIT_SEAM_SECONDS at each seam into the base: denoised with the base known, even
+# from noise level 0.02, the network gives a waving arm on a walk the walk's own swing back (0.4
+# of a standard deviation off the draft), and the wave read as a raise. Held-out edits over 4
+# seeds (BENCHMARKS.md "Edits keep their draft"): set 1 / set 2 0.844 / 0.760 -> 0.906 / 0.844.
+# The legs, torso and ground path are still denoised whole: they must fit the base's contacts.
+EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
+EDIT_SEAM_SECONDS = 0.5
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
@@ -94,6 +102,9 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
         take[:, R.ROOT.start:R.HEADING.stop] = False
         x_init = np.where(take[None], draft, known[None])
         strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
+        keep = ~mask & _draft_kept(mask, _acting(periods, req.edit["parts"]), fps_m)
+        known = np.where(keep[None], draft, known[None])
+        mask = np.repeat((mask | keep)[None], len(seeds), 0)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
                         x_init, strength, span, _unguided(req))
     t2 = time.perf_counter()
@@ -111,6 +122,27 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
         m.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1, "post": t3 - t2}
     _report(progress, 1.0, "done")
     return out
+
+
+def _acting(periods, parts):
+    """The parts of EDIT_KEEP_PARTS told to do something other than idle in some period (an
+    idle arm, such as a raise's lowering, is better made by the network around the known body:
+    tools/raise_check.py at 8 s, 1.000 read as raise against 0.917 with the draft kept)."""
+    return [p for p in parts if p in EDIT_KEEP_PARTS
+            and any(per["parts"].get(p) not in (None, V.IDLE[p]) for per in periods)]
+
+
+def _draft_kept(mask, parts, fps_m):
+    """(L, F) bool: the channels of `parts` on the edited frames at least EDIT_SEAM_SECONDS
+    from a boundary of the edit that lies inside the motion."""
+    L = mask.shape[0]
+    rows = np.flatnonzero((~mask).any(1))
+    seam = int(round(EDIT_SEAM_SECONDS * fps_m))
+    lo = rows[0] + (seam if rows[0] > 0 else 0)
+    hi = rows[-1] + 1 - (seam if rows[-1] + 1 < L else 0)
+    frames = np.zeros(L, dtype=bool)
+    frames[lo:max(lo, hi)] = True
+    return frames[:, None] & R.part_mask(parts)[None]
 
 
 def _raise_once(req, arms, progress, model):
@@ -244,17 +276,21 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                     x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0):
     """(K, L, F) features in the constraints' ground frame, window by window; x_init (K, L,
     F): where to start from (SDEdit at `strength`); progress is reported over `span`."""
-    L, W = known.shape[0], model.window
+    L, W = known.shape[-2], model.window
     overlap = int(round(OVERLAP_SECONDS * model.fps))
     starts = [0]
     while starts[-1] + W < L:
         starts.append(starts[-1] + W - overlap)
     K = len(seeds)
+    if mask.all():                  # all known (an edit of every frame whose draft is kept)
+        return np.array(np.broadcast_to(known, (K, L, R.FEATURES)), dtype=np.float64)
     x = np.zeros((K, L, R.FEATURES))
     for w, a in enumerate(starts):
         b = min(a + W, L)
-        kn = np.repeat(known[None, a:b], K, 0)
-        mk = np.repeat(mask[None, a:b], K, 0)
+        # known and mask: (L, F), or (K, L, F) with one row per variation (an edit's draft)
+        kn = np.broadcast_to(known if known.ndim == 3 else known[None], (K,) + known.shape[-2:])
+        mk = np.broadcast_to(mask if mask.ndim == 3 else mask[None], (K,) + mask.shape[-2:])
+        kn, mk = kn[:, a:b].copy(), mk[:, a:b].copy()
         frames = []
         if a > 0:
             tail = min(overlap, b - a)
