@@ -283,6 +283,12 @@ CASES = [
      [{"ll": ("walks to the left about 2 metres", "!about about"),
        "rl": ("walks to the left about 2 metres", "!about about"),
        "tr": ("to the left about 2 metres", "!about about")}]),
+    ("a person walks forward holding a 2 m pole", None,       # a thing's size: no distance
+     [{"ll": ("walks forward", "!metre"), "rl": ("walks forward", "!metre"),
+       "tr": ("forward", "!metre"), "la": "swing", "ra": "swing"}]),
+    ("walks forward 2 m with a 1 m stick", None,
+     [{"ll": "walks forward 2 metres", "rl": "walks forward 2 metres",
+       "tr": ("forward 2 metres", "!1 metre"), "la": "swing", "ra": "swing"}]),
     ("the character moonwalks backwards 5 meters", None,
      [{"ll": "walks backward 5 metres", "rl": "walks backward 5 metres", "tr": "backward",
       "w": 1.92}]),

@@ -284,6 +284,7 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("a person walks forward 3 metres and back", None),      # it comes back: not a line
     ("someone sprints forward 10 metres", (0.0, -10.0)),
     ("a person walks forward 14 metres", None),              # 2.3 m/s: no walk is that fast
+    ("a person walks forward holding a 2 m pole", None),     # the pole's size, not a distance
     ("a person walks sideways to the right 14 metres", (-5.4, 0.0))])
 def test_a_lone_backward_sideways_or_measured_walk_implies_its_path(text, end):
     from core.generate import compose
@@ -308,7 +309,8 @@ def test_a_said_distance_is_walked(text, seconds, metres):
 @pytest.mark.parametrize("text, metres", [
     ("moves forward about 3 metres", 3.0), ("moves forward 10 feet", 3.048),
     ("moves forward 3m", 3.0), ("moves forward three metres.", 3.0),
-    ("moves forward a metre", 1.0), ("moves forward", None), ("moves forward 2 times", None)])
+    ("moves forward a metre", 1.0), ("moves forward", None), ("moves forward 2 times", None),
+    ("moves forward carrying a 2 m pole", None), ("moves 4 m with a 1 m stick", 4.0)])
 def test_a_said_distance_is_read_as_typed(text, metres):
     from core.generate import compose
     assert compose.said_distance(text) == (None if metres is None else pytest.approx(metres))

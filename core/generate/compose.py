@@ -221,12 +221,13 @@ def _straight(way, metres):
 
 def said_distance(text):
     """Metres a part text says ("moves forward about 3 metres", "10 feet", "3m", "three
-    metres"), or None: the first number said with a unit of length."""
+    metres"), or None: the first number said with a unit of length that is not a thing's size
+    ("carrying a 2 m pole")."""
     spaced = re.sub(r"(\d)([a-z])", r"\1 \2", (text or "").lower())
     words = re.sub(r"[^a-z0-9. ]", " ", spaced).split()
-    for number, unit in zip(words, words[1:]):
+    for before, number, unit in zip([""] + words, words, words[1:]):
         unit = unit.rstrip(".")
-        if unit in V.DISTANCE_UNITS:
+        if unit in V.DISTANCE_UNITS and before not in V.SIZE_DETERMINERS:
             value = V.NUMBERS.get(number)
             try:
                 value = float(number.rstrip(".")) if value is None else value

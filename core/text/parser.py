@@ -641,7 +641,8 @@ def _modifiers(a, toks, prv, nxt, blocked):
             unit = words[j + n]
             lead = "about " if j > 0 and words[j - 1] in V.APPROXIMATE_WORDS else ""
             num = f"{value:g}"
-            if unit in V.DISTANCE_UNITS:
+            sized = j > 0 and words[j - 1] in V.SIZE_DETERMINERS        # "a 2 m pole"
+            if unit in V.DISTANCE_UNITS and not sized:
                 a.metres = value * V.DISTANCE_UNITS[unit]
                 a.amount = f"{lead}{num} {'metres' if V.DISTANCE_UNITS[unit] == 1.0 else unit}"
             elif unit in V.STEP_NOUNS or toks[j + n].lemma == "step":

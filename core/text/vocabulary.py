@@ -499,6 +499,9 @@ SUBJECT_WORDS = {"a", "an", "the", "this", "that", "one", "person", "man", "woma
                  "stands", "standing", "up", "there", "while", "as", "of", "in", "with", "to"}
 DETERMINERS = {"a", "an", "the", "this", "that", "his", "her", "their", "its", "my", "your",
                "our", "some", "one"}
+# Before a length, these make it the size of a thing ("a 2 m pole", "his 3 metre rope"), not a
+# distance moved ("the 3 metres to the door", "some 3 metres" are distances).
+SIZE_DETERMINERS = DETERMINERS - {"the", "some"}
 # Words that end a noun phrase after a path preposition ("across the room with ...").
 NOUN_PHRASE_STOPS = {"with", "without", "for", "again", "once", "twice", "thrice", "times",
                      "while", "whilst", "as", "and", "but", "or", "then", "before", "after",
