@@ -286,6 +286,9 @@ CASES = [
     ("a person walks forward holding a 2 m pole", None,       # a thing's size: no distance
      [{"ll": ("walks forward", "!metre"), "rl": ("walks forward", "!metre"),
        "tr": ("forward", "!metre"), "la": "swing", "ra": "swing"}]),
+    ("steps sideways to the right about 2 metres", None,     # a step's distance is said
+     [{"ll": "steps sideways about 2 metres", "rl": "steps sideways about 2 metres",
+       "tr": "sideways about 2 metres"}]),
     ("walks forward 2 m with a 1 m stick", None,
      [{"ll": "walks forward 2 metres", "rl": "walks forward 2 metres",
        "tr": ("forward 2 metres", "!1 metre"), "la": "swing", "ra": "swing"}]),

@@ -285,6 +285,7 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("someone sprints forward 10 metres", (0.0, -10.0)),
     ("a person walks forward 14 metres", None),              # 2.3 m/s: no walk is that fast
     ("a person walks forward holding a 2 m pole", None),     # the pole's size, not a distance
+    ("someone steps sideways to the right about 2 metres", (-2.0, 0.0)),   # a step's distance
     ("a person walks sideways to the right 14 metres", (-5.4, 0.0))])
 def test_a_lone_backward_sideways_or_measured_walk_implies_its_path(text, end):
     from core.generate import compose

@@ -684,8 +684,8 @@ def _action_texts(a):
     moves, also = V.action_parts(a.action, side=a.side, direction=direction, limb=a.limb,
                                  steps=steps)
     extra = list(a.suffix)
-    if a.action in V.LOCOMOTION_ACTIONS and a.amount and a.action != "step":
-        extra.append(a.amount)
+    if a.action in V.LOCOMOTION_ACTIONS and a.amount and (a.action != "step" or a.steps is None):
+        extra.append(a.amount)          # a step's count is in its text; its distance is not
     if a.count > 1:
         extra.append(V.COUNT_WORDS.get(a.count, f"{a.count} times"))
     for p, t in moves.items():
