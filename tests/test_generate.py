@@ -166,6 +166,25 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
         assert sign * (h[-1] - h[0]) > np.radians(60)     # was a right turn half the time
 
 
+@pytest.mark.parametrize("parts, said", [
+    ({"left_arm": "lifts the arm up high"}, {"left_arm": "lifts the left arm up high"}),
+    ({"left_arm": "waves"}, {"left_arm": "waves with the left hand"}),
+    ({"right_arm": "Raises the hand."}, {"right_arm": "Raises the right hand."}),
+    ({"left_leg": "kicks"}, {"left_leg": "kicks with the left leg"}),
+    ({"left_arm": "waves the left hand"}, None), ({"left_arm": "raises both hands"}, None),
+    ({"left_arm": "claps the hands"}, None), ({"left_leg": "walks forward"}, None),
+    ({"left_arm": "swings naturally"}, None), ({"left_arm": V.IDLE["left_arm"]}, None)])
+def test_a_one_sided_part_text_without_a_side_is_said_with_its_own(parts, said):
+    from core.generate import compose
+    assert compose.with_sides(parts) == (said or parts)
+    (p,) = compose.plan(Request(parts=parts).validated()[0])
+    part = next(iter(parts))
+    other = part.replace("left", "right") if "left" in part else part.replace("right", "left")
+    if said and "arm" in part:          # the other arm is not given the action any more
+        assert p["parts"][other] == V.IDLE[other]
+    assert p["parts"][part] == (said or parts)[part]
+
+
 def test_part_texts_alone_are_said_as_one_sentence_and_decomposed():
     from core.generate import compose
 

@@ -34,7 +34,8 @@ def plan(request):
 
 def _plan(request):
     from ..text.decompose import decompose
-    given = request.parts if request.text else both_sides(request.parts)
+    given = with_sides(request.parts)
+    given = given if request.text else both_sides(given)
     text = request.text or parts_sentence(given, request.style)
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
@@ -99,6 +100,34 @@ def style_of(request):
     return request.style or (decompose(request.text).get("style") if request.text else None)
 
 
+def with_sides(parts):
+    """Part texts of one side's arm or leg that name no side, for an action of one side,
+    said with their side ("lifts the arm up high" for the left arm: "lifts the left arm up
+    high"; "waves": "waves with the left hand"). A limb said without a side is the right one
+    to the decomposer: in the sentence of a part-text request the right arm, left unsaid,
+    took the left arm's action. Actions of both sides ("walks forward") are left alone."""
+    out = dict(parts)
+    for part, text in parts.items():
+        side, _, limb = part.partition("_")
+        if side not in ("left", "right") or not text or text == V.IDLE[part]:
+            continue
+        if any(w.lower().strip(".,;!") in V.SIDE_WORDS for w in text.split()):
+            continue
+        alone = _said_alone(text)             # a one-sided action, said with a side?
+        if not alone or not any(f"the {s} " in alone[f"{s}_{limb}"] for s in ("left", "right")):
+            continue
+        words = text.split()
+        nouns = [i for i, w in enumerate(words) if V.BODY_NOUNS.get(w.lower().strip(".,;!"))
+                 == limb]
+        if nouns:
+            words.insert(nouns[0], side)
+            out[part] = " ".join(words)
+        else:
+            noun = V.side_noun(side, "hand" if limb == "arm" else "leg")
+            out[part] = f"{text.rstrip(' .!;,')} with {noun}"
+    return out
+
+
 def both_sides(parts):
     """Part texts with two sides told the same action ("raises the left hand", "raises the
     right hand") said as the data says it, "raises both hands" on both: its clips of both
@@ -129,7 +158,7 @@ def later_arms(request):
     would move their known values)."""
     if request.text or request.edit is not None or request.keyframes is not None or request.loop:
         return []
-    given = both_sides(request.parts)
+    given = both_sides(with_sides(request.parts))
     moving = {k for k, t in given.items() if not _idle(k, t)}
     arms = [k for k in ARMS if k in given]
     if len(arms) == 2 and set(arms) <= moving and len({_arm_action(given[k]) for k in arms}) == 2:
