@@ -4,7 +4,8 @@ Everything the product asks of the generator is known values + a mask over frame
 at the model's rate (core.generate.representation), in one ground frame:
 - a path: root x, y and heading on every frame;
 - a regional edit: every channel of the base except the edited parts' over the edited frames,
-  sampled from a free draft of the edited parts pasted on the base (EDIT_DRAFT_STRENGTH);
+  sampled from a free draft of the edited parts pasted on the base (EDIT_DRAFT_STRENGTH), whose
+  head and arms are known too inside the edit, away from its seams (EDIT_KEEP_PARTS);
 - keyframes: whole poses at some frames;
 - long motions: windows of the model's length overlapping by OVERLAP frames, each with the
   previous window's tail as known frames (re-expressed in the window's own start frame).
