@@ -572,10 +572,11 @@ def test_an_edit_keeps_its_drafted_arm_inside_and_makes_only_the_seams(monkeypat
         assert np.allclose(known[k][np.ix_(kept, arm)], draft[k][np.ix_(kept, arm)], atol=1e-9)
         assert not mask[k][np.ix_(seams, arm)].any()
     assert not np.allclose(draft[0][np.ix_(kept, arm)], draft[1][np.ix_(kept, arm)])
-    calls.clear()
-    generate(Request(parts={"left_arm": V.IDLE["left_arm"]}, edit=edit), model=model)
-    (_, _), _, (known, mask), _ = calls
-    assert not mask[0][10:50][:, arm].any()        # told to idle: the network makes it all
+    for text in (V.IDLE["left_arm"], V.SWING):    # told to idle or to swing with the legs:
+        calls.clear()                              # the network makes it all, around the body
+        generate(Request(parts={"left_arm": text}, edit=edit), model=model)
+        (_, _), _, (known, mask), _ = calls
+        assert not mask[0][10:50][:, arm].any()
 
 
 

@@ -125,12 +125,18 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     return out
 
 
+# arm texts that follow the legs (a walk's swing): in phase with the known body only when the
+# network makes them around it, as an idle arm
+_FOLLOWING = {spec["also"]["arms"] for spec in V.ACTIONS.values() if "arms" in spec.get("also", {})}
+
+
 def _acting(periods, parts):
-    """The parts of EDIT_KEEP_PARTS told to do something other than idle in some period (an
-    idle arm, such as a raise's lowering, is better made by the network around the known body:
-    tools/raise_check.py at 8 s, 1.000 read as raise against 0.917 with the draft kept)."""
+    """The parts of EDIT_KEEP_PARTS told to do something of their own in some period: not
+    idle, nor an arm's swing. An idle arm, such as a raise's lowering, is better made by the
+    network around the known body (tools/raise_check.py at 8 s: 1.000 read as raise, against
+    0.917 with the draft kept)."""
     return [p for p in parts if p in EDIT_KEEP_PARTS
-            and any(per["parts"].get(p) not in (None, V.IDLE[p]) for per in periods)]
+            and any(per["parts"].get(p) not in (None, V.IDLE[p], *_FOLLOWING) for per in periods)]
 
 
 def _draft_kept(mask, parts, fps_m):
