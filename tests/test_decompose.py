@@ -289,6 +289,11 @@ CASES = [
     ("steps sideways to the right about 2 metres", None,     # a step's distance is said
      [{"ll": "steps sideways about 2 metres", "rl": "steps sideways about 2 metres",
        "tr": "sideways about 2 metres"}]),
+    ("a person steps back half a metre", None,                # the half is not read again
+     [{"ll": "0.5 metres", "rl": "0.5 metres", "tr": "backward 0.5 metres"}]),
+    ("a person walks forward one hundred metres", None,
+     [{"ll": "walks forward 100 metres", "rl": "walks forward 100 metres",
+       "tr": "forward 100 metres", "la": "swing", "ra": "swing"}]),
     ("walks forward 2 m with a 1 m stick", None,
      [{"ll": "walks forward 2 metres", "rl": "walks forward 2 metres",
        "tr": ("forward 2 metres", "!1 metre"), "la": "swing", "ra": "swing"}]),

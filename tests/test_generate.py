@@ -15,7 +15,7 @@ from core import metrics as M
 from core import quat as Q
 from core.errors import MotionError
 from core.footpin import contact_runs
-from core.generate import Cancelled, Request, generate, pipeline
+from core.generate import Cancelled, Request, compose, generate, pipeline
 from core.generate import postprocess as P
 from core.generate import representation as R
 from core.generate.sampler import MODEL_DIR, Model, get_model
@@ -173,9 +173,14 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
     ({"left_leg": "kicks"}, {"left_leg": "kicks with the left leg"}),
     ({"left_arm": "waves the left hand"}, None), ({"left_arm": "raises both hands"}, None),
     ({"left_arm": "claps the hands"}, None), ({"left_leg": "walks forward"}, None),
-    ({"left_arm": "swings naturally"}, None), ({"left_arm": V.IDLE["left_arm"]}, None)])
+    ({"left_arm": "swings naturally"}, None), ({"left_arm": V.IDLE["left_arm"]}, None),
+    ({"left_arm": "waves?"}, {"left_arm": "waves with the left hand"}),
+    ({"left_arm": "clenches the fist"}, {"left_arm": "clenches the left fist"}),
+    ({"left_arm": "raises the other arm"}, None), ({"left_arm": "waves the left-hand"}, None)])
 def test_a_one_sided_part_text_without_a_side_is_said_with_its_own(parts, said):
-    from core.generate import compose
+    # also in a text of two periods: the first limb named gets the side
+    assert compose.with_sides({"left_arm": "raises the hand, then lowers it"}) == {
+        "left_arm": "raises the left hand, then lowers it"}
     assert compose.with_sides(parts) == (said or parts)
     (p,) = compose.plan(Request(parts=parts).validated()[0])
     part = next(iter(parts))
@@ -330,7 +335,10 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     ("moves forward about 3 metres", 3.0), ("moves forward 10 feet", 3.048),
     ("moves forward 3m", 3.0), ("moves forward three metres.", 3.0),
     ("moves forward a metre", 1.0), ("moves forward", None), ("moves forward 2 times", None),
-    ("moves forward carrying a 2 m pole", None), ("moves 4 m with a 1 m stick", 4.0)])
+    ("moves forward carrying a 2 m pole", None), ("moves 4 m with a 1 m stick", 4.0),
+    ("moves forward a hundred metres", 100.0), ("moves forward one hundred metres", 100.0),
+    ("moves forward a hundred feet", 30.48), ("moves forward a 30 m distance", 30.0),
+    ("moves forward that 3 metres", 3.0)])
 def test_a_said_distance_is_read_as_typed(text, metres):
     from core.generate import compose
     assert compose.said_distance(text) == (None if metres is None else pytest.approx(metres))
@@ -577,6 +585,26 @@ def test_an_edit_keeps_its_drafted_arm_inside_and_makes_only_the_seams(monkeypat
         generate(Request(parts={"left_arm": text}, edit=edit), model=model)
         (_, _), _, (known, mask), _ = calls
         assert not mask[0][10:50][:, arm].any()
+    # kept only in the periods where the arm acts: the walk's swing is the network's, in phase
+    calls.clear()
+    whole = {"base": base, "parts": ["left_arm"], "frames": (0, 90)}
+    generate(Request(text="a person walks forward, then waves the left hand", edit=whole),
+             model=model)
+    (_, _), _, (known, mask), _ = calls
+    req = Request(text="a person walks forward, then waves the left hand", edit=whole)
+    periods = compose.plan(req.validated()[0])
+    waving = compose.frame_periods(periods, mask.shape[1]) == 1
+    assert waving.any() and not waving.all()
+    first = np.flatnonzero(waving)[0]
+    assert not mask[0][:first + seam][:, arm].any() and mask[0][first + seam:][:, arm].all()
+
+
+@pytest.mark.parametrize("text, follows", [
+    (None, True), (V.IDLE["left_arm"], True), ("Hangs relaxed at the side.", True),
+    ("rests at the side", True), ("Swings naturally.", True), ("swinging naturally", True),
+    ("waves the left hand", False), ("raises the left hand", False), ("points forward", False)])
+def test_an_arm_left_to_the_body_is_told_from_one_that_acts(text, follows):
+    assert compose.follows_body("left_arm", text) == follows
 
 
 

@@ -7,8 +7,9 @@ For each of the bench's held-out captions (core.bench.caption_tasks), a training
 random among those of the caption's clip's content and style (of its content alone where the
 training split has none of that style), cut or looped to the caption's length, and FID
 against the val split as `make bench` computes it, for --draws draws; the same with the
-content alone; and the held-out clips themselves. No generator runs: this says how much of FID a perfect sampler of the labels still leaves to
-what the captions' kinematic descriptions and the clips' own details say.
+content alone; and the held-out clips themselves. No generator runs: this says how much of
+FID a perfect sampler of the labels still leaves to what the captions' kinematic descriptions
+and the clips' own details say.
 """
 import argparse
 import sys

@@ -101,30 +101,31 @@ def style_of(request):
 
 
 def with_sides(parts):
-    """Part texts of one side's arm or leg that name no side, for an action of one side,
-    said with their side ("lifts the arm up high" for the left arm: "lifts the left arm up
-    high"; "waves": "waves with the left hand"). A limb said without a side is the right one
-    to the decomposer: in the sentence of a part-text request the right arm, left unsaid,
-    took the left arm's action. Actions of both sides ("walks forward") are left alone."""
+    """Part texts of one side's arm or leg that name no side said with theirs, when the limb
+    is said in the singular ("lifts the arm up high" for the left arm: "lifts the left arm up
+    high") or the action is one side's ("waves": "waves with the left hand"). A limb said
+    without a side is the right one to the decomposer: in the sentence of a part-text request
+    the right arm, left unsaid, took the left arm's action. Actions of both sides ("walks
+    forward", "claps the hands") are left alone."""
     out = dict(parts)
     for part, text in parts.items():
         side, _, limb = part.partition("_")
         if side not in ("left", "right") or not text or text == V.IDLE[part]:
             continue
-        if any(w.lower().strip(".,;!") in V.SIDE_WORDS for w in text.split()):
-            continue
-        alone = _said_alone(text)             # a one-sided action, said with a side?
-        if not alone or not any(f"the {s} " in alone[f"{s}_{limb}"] for s in ("left", "right")):
-            continue
         words = text.split()
-        nouns = [i for i, w in enumerate(words) if V.BODY_NOUNS.get(w.lower().strip(".,;!"))
-                 == limb]
+        bare = [" ".join(re.findall(r"[a-z]+", w.lower())) for w in words]
+        said = set(re.findall(r"[a-z]+", text.lower()))
+        if said & (set(V.SIDE_WORDS) | set(V.PLURAL_LIMB_NOUNS) | {"other"}):
+            continue
+        nouns = [i for i, w in enumerate(bare) if V.BODY_NOUNS.get(w) == limb]
         if nouns:
             words.insert(nouns[0], side)
             out[part] = " ".join(words)
-        else:
+            continue
+        alone = _said_alone(text)             # a one-sided action, said with a side?
+        if alone and any(f"the {s} " in alone[f"{s}_{limb}"] for s in ("left", "right")):
             noun = V.side_noun(side, "hand" if limb == "arm" else "leg")
-            out[part] = f"{text.rstrip(' .!;,')} with {noun}"
+            out[part] = f"{text.rstrip(' .!?;:,')} with {noun}"
     return out
 
 
@@ -254,9 +255,9 @@ def said_distance(text):
     ("carrying a 2 m pole")."""
     spaced = re.sub(r"(\d)([a-z])", r"\1 \2", (text or "").lower())
     words = re.sub(r"[^a-z0-9. ]", " ", spaced).split()
-    for before, number, unit in zip([""] + words, words, words[1:]):
+    for k, (number, unit) in enumerate(zip(words, words[1:])):
         unit = unit.rstrip(".")
-        if unit in V.DISTANCE_UNITS and before not in V.SIZE_DETERMINERS:
+        if unit in V.DISTANCE_UNITS and not V.sized(words, k, k + 1):
             value = V.NUMBERS.get(number)
             try:
                 value = float(number.rstrip(".")) if value is None else value
@@ -268,6 +269,23 @@ def said_distance(text):
 
 def _words(text):
     return set((text or "").lower().replace(",", " ").split())
+
+
+# arm texts that follow the legs (a walk's swing) and words of an arm left still or swinging
+FOLLOWING = {spec["also"]["arms"] for spec in V.ACTIONS.values() if "arms" in spec.get("also", {})}
+LEFT_TO_THE_BODY = V.STILL_WORDS | {"hangs", "hang", "hanging", "rests", "rest", "resting",
+                                    "swings", "swing", "swinging"}
+
+
+def follows_body(part, text):
+    """Whether a part's text leaves it to the rest of the body: none, idle ("Hangs relaxed at
+    the side.", "rests at the side") or an arm swinging with the legs ("swings naturally")."""
+    if not text or _idle(part, text):
+        return True
+    text = with_sides({part: text})[part]     # said alone, "points" is the right arm's
+    said = (_said_alone(text) or {}).get(part, "")
+    words = set(re.findall(r"[a-z]+", f"{text} {said}".lower()))
+    return said in FOLLOWING or bool(words & LEFT_TO_THE_BODY)
 
 
 def _idle(part, text):

@@ -5,7 +5,8 @@ at the model's rate (core.generate.representation), in one ground frame:
 - a path: root x, y and heading on every frame;
 - a regional edit: every channel of the base except the edited parts' over the edited frames,
   sampled from a free draft of the edited parts pasted on the base (EDIT_DRAFT_STRENGTH), whose
-  head and arms are known too inside the edit, away from its seams (EDIT_KEEP_PARTS);
+  head and arms are known too inside the edit, away from its seams, where they act on their
+  own (EDIT_KEEP_PARTS);
 - keyframes: whole poses at some frames;
 - long motions: windows of the model's length overlapping by OVERLAP frames, each with the
   previous window's tail as known frames (re-expressed in the window's own start frame).
@@ -17,6 +18,7 @@ import time
 import numpy as np
 
 from .. import quat as Q
+from ..footpin import contact_runs
 from ..motion import Motion, resample
 from ..text import vocabulary as V
 from ..trajectory import parse_trajectory, sample_path
@@ -44,12 +46,14 @@ UNGUIDED_STEPS = 1
 # 0.25 rather than 0.4: held-out edits on the edited frames, set 1 / set 2, 0.792 / 0.833
 # against 0.750 / 0.833 (shipped weights), 0.833 / 0.667 against 0.792 / 0.667 (previous).
 EDIT_DRAFT_STRENGTH = 0.25
-# ... and the draft's head and arms are kept as they are inside the edit, the network making
-# only the EDIT_SEAM_SECONDS at each seam into the base: denoised with the base known, even
-# from noise level 0.02, the network gives a waving arm on a walk the walk's own swing back (0.4
-# of a standard deviation off the draft), and the wave read as a raise. Held-out edits over 4
+# ... and the draft's head and arms are kept as they are inside the edit where they act on
+# their own (_draft_kept), the network making only the EDIT_SEAM_SECONDS at each seam into
+# the base: denoised with the base known, even from noise level 0.02, the network gives a
+# waving arm on a walk the walk's own swing back (0.4 of a standard deviation off the draft),
+# and the wave read as a raise. Held-out edits over 4
 # seeds (BENCHMARKS.md "Edits keep their draft"): set 1 / set 2 0.844 / 0.760 -> 0.906 / 0.844.
-# The legs, torso and ground path are still denoised whole: they must fit the base's contacts.
+# The legs, torso and ground path are still denoised whole: they must fit the base's contacts;
+# so is an arm told to idle or to swing with the legs (compose.follows_body), in those periods.
 EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
 EDIT_SEAM_SECONDS = 0.5
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
@@ -103,7 +107,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
         take[:, R.ROOT.start:R.HEADING.stop] = False
         x_init = np.where(take[None], draft, known[None])
         strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
-        keep = ~mask & _draft_kept(mask, _acting(periods, req.edit["parts"]), fps_m)
+        keep = ~mask & _draft_kept(mask, periods, frame_period, req.edit["parts"], fps_m)
         known = np.where(keep[None], draft, known[None])
         mask = np.repeat((mask | keep)[None], len(seeds), 0)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
@@ -125,31 +129,25 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     return out
 
 
-# arm texts that follow the legs (a walk's swing): in phase with the known body only when the
-# network makes them around it, as an idle arm
-_FOLLOWING = {spec["also"]["arms"] for spec in V.ACTIONS.values() if "arms" in spec.get("also", {})}
-
-
-def _acting(periods, parts):
-    """The parts of EDIT_KEEP_PARTS told to do something of their own in some period: not
-    idle, nor an arm's swing. An idle arm, such as a raise's lowering, is better made by the
-    network around the known body (tools/raise_check.py at 8 s: 1.000 read as raise, against
-    0.917 with the draft kept)."""
-    return [p for p in parts if p in EDIT_KEEP_PARTS
-            and any(per["parts"].get(p) not in (None, V.IDLE[p], *_FOLLOWING) for per in periods)]
-
-
-def _draft_kept(mask, parts, fps_m):
-    """(L, F) bool: the channels of `parts` on the edited frames at least EDIT_SEAM_SECONDS
-    from a boundary of the edit that lies inside the motion."""
+def _draft_kept(mask, periods, frame_period, parts, fps_m):
+    """(L, F) bool: the channels of each part of EDIT_KEEP_PARTS among `parts` on the edited
+    frames of the periods where it acts on its own (not idle, nor an arm's swing with the
+    legs: compose.follows_body), at least EDIT_SEAM_SECONDS from either end of each such run of
+    frames that lies inside the motion. An idle or swinging arm is made by the network around
+    the known body (kept from the draft, a raise's lowering read as raise 0.917 instead of
+    1.000, tools/raise_check.py at 8 s, and a walk's swing came out of phase with the legs)."""
     L = mask.shape[0]
-    rows = np.flatnonzero((~mask).any(1))
     seam = int(round(EDIT_SEAM_SECONDS * fps_m))
-    lo = rows[0] + (seam if rows[0] > 0 else 0)
-    hi = rows[-1] + 1 - (seam if rows[-1] + 1 < L else 0)
-    frames = np.zeros(L, dtype=bool)
-    frames[lo:max(lo, hi)] = True
-    return frames[:, None] & R.part_mask(parts)[None]
+    keep = np.zeros_like(mask)
+    for p in parts:
+        if p not in EDIT_KEEP_PARTS:
+            continue
+        ch = R.part_mask([p])
+        acts = np.array([not compose.follows_body(p, per["parts"].get(p)) for per in periods])
+        for a, b in contact_runs(acts[frame_period] & (~mask[:, ch]).any(1), shortest=1):
+            lo, hi = a + (seam if a > 0 else 0), b - (seam if b < L else 0)
+            keep[lo:max(lo, hi), ch] = True
+    return keep
 
 
 def _raise_once(req, arms, progress, model):

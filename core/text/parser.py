@@ -635,14 +635,15 @@ def _modifiers(a, toks, prv, nxt, blocked):
         a.direction = "backward"
     # amounts: "about 3 metres", "five steps", "90 degrees", "twice", "three times"
     span = list(pre) + list(range(a.start, nxt))
+    taken = -1                          # the last word of a number read ("half a metre")
     for j in span:
-        value, n = _number(words, j)
+        value, n = _number(words, j) if j > taken else (None, 0)
         if value is not None and j + n < len(words):
+            taken = j + n - 1
             unit = words[j + n]
             lead = "about " if j > 0 and words[j - 1] in V.APPROXIMATE_WORDS else ""
             num = f"{value:g}"
-            sized = j > 0 and words[j - 1] in V.SIZE_DETERMINERS        # "a 2 m pole"
-            if unit in V.DISTANCE_UNITS and not sized:
+            if unit in V.DISTANCE_UNITS and not V.sized(words, j, j + n):   # "a 2 m pole"
                 a.metres = value * V.DISTANCE_UNITS[unit]
                 a.amount = f"{lead}{num} {'metres' if V.DISTANCE_UNITS[unit] == 1.0 else unit}"
             elif unit in V.STEP_NOUNS or toks[j + n].lemma == "step":

@@ -499,9 +499,6 @@ SUBJECT_WORDS = {"a", "an", "the", "this", "that", "one", "person", "man", "woma
                  "stands", "standing", "up", "there", "while", "as", "of", "in", "with", "to"}
 DETERMINERS = {"a", "an", "the", "this", "that", "his", "her", "their", "its", "my", "your",
                "our", "some", "one"}
-# Before a length, these make it the size of a thing ("a 2 m pole", "his 3 metre rope"), not a
-# distance moved ("the 3 metres to the door", "some 3 metres" are distances).
-SIZE_DETERMINERS = DETERMINERS - {"the", "some"}
 # Words that end a noun phrase after a path preposition ("across the room with ...").
 NOUN_PHRASE_STOPS = {"with", "without", "for", "again", "once", "twice", "thrice", "times",
                      "while", "whilst", "as", "and", "but", "or", "then", "before", "after",
@@ -526,6 +523,12 @@ PREPOSITIONS = {"on", "in", "at", "with", "by", "for", "from", "to", "into", "on
 # Possessives folded to "the" in the user's own words kept on a part ("rubs his hands" ->
 # "rubs the hands"), as the captions say "the left hand".
 POSSESSIVES = {"his", "her", "their", "its", "my", "your", "our"}
+# Before a length, these make it the size of a thing ("a 2 m pole", "his 3 metre rope"), not a
+# distance moved ("the 3 metres to the door", "some 3 metres", "that 3 metres", "one hundred
+# metres" are distances), unless a noun of going follows ("a 40 m sprint", "a 5 metre walk").
+SIZE_DETERMINERS = {"a", "an"} | POSSESSIVES
+DISTANCE_NOUNS = {"walk", "run", "sprint", "jog", "dash", "stroll", "hike", "march", "distance",
+                  "stretch", "lap", "trip", "journey", "path", "route", "way"}
 # "his back" is the torso ("arches his back"); a bare "back" is a direction ("walks back").
 BACK_NOUN = "back"
 # Pronouns after "as" that make it a simultaneity marker ("waves as he walks").
@@ -637,6 +640,16 @@ def one_side(text, side):
         for plural, single in ONE_SIDE_FORMS.items():
             text = text.replace(plural, single)
     return text
+
+
+def sized(words, start, unit):
+    """Whether the length said by words[start:unit] (its number) and words[unit] is a thing's
+    size ("a 2 m pole"): after a SIZE_DETERMINERS word that is not part of the number ("a
+    hundred metres"), and not before a noun of going ("a 40 m sprint")."""
+    before = words[start - 1] if start > 0 else ""
+    after = words[unit + 1] if unit + 1 < len(words) else ""
+    return (before in SIZE_DETERMINERS and f"{before} {words[start]}" not in NUMBERS
+            and after not in DISTANCE_NOUNS)
 
 
 def side_noun(side, noun):
