@@ -833,20 +833,29 @@ def test_a_long_raise_is_lowered_after_it():
     def arms(**kw):
         req = Request(**kw).validated()[0]
         return compose.raising_arms(req, compose.plan(req))
-    assert arms(text="a person raises the left hand", seconds=8.0) == ["left_arm"]
-    assert arms(text="a tired man raises both hands", seconds=6.0) == ["left_arm", "right_arm"]
+    hang = V.IDLE["left_arm"]
+    assert arms(text="a person raises the left hand", seconds=8.0) == {"left_arm": hang}
+    assert arms(text="a tired man raises both hands", seconds=6.0) == {"left_arm": hang,
+                                                                        "right_arm": hang}
     # a part text in other words is kept as given, and still read as a raise
-    assert arms(parts={"right_arm": "lifts the right arm up high"}, seconds=6.0) == ["right_arm"]
-    assert arms(parts={"left_arm": "puts the left hand up"}, seconds=6.0) == ["left_arm"]
-    assert arms(parts={"left_arm": "holds up the left hand"}, seconds=6.0) == []     # held
-    assert arms(parts={"right_arm": "waves the right hand"}, seconds=6.0) == []
+    assert arms(parts={"right_arm": "lifts the right arm up high"}, seconds=6.0) == {
+        "right_arm": hang}
+    assert arms(parts={"left_arm": "puts the left hand up"}, seconds=6.0) == {"left_arm": hang}
+    assert arms(parts={"left_arm": "holds up the left hand"}, seconds=6.0) == {}     # held
+    assert arms(parts={"right_arm": "waves the right hand"}, seconds=6.0) == {}
+    # on a walk or a run, the arm swings as the legs' action swings it once lowered
+    assert arms(text="a person walks forward and raises the left hand", seconds=8.0) == {
+        "left_arm": V.SWING}
+    assert arms(text="someone runs forward raising both hands", seconds=6.0) == {
+        "left_arm": V.ACTIONS["run"]["also"]["arms"], "right_arm": V.ACTIONS["run"]["also"]["arms"]}
     for kw in ({"text": "a person raises the left hand", "seconds": 3.0},
-               {"text": "a person walks forward and raises the left hand", "seconds": 8.0},
+               {"text": "a person walks forward with the left hand raised", "seconds": 8.0},
+               {"text": "a person kicks and raises the left hand", "seconds": 8.0},
                {"text": "a person waves the left hand", "seconds": 8.0},
                {"text": "a person raises the left hand", "seconds": 8.0, "loop": True},
                {"text": "a person raises both hands three times", "seconds": 8.0},
                {"text": "a person raises the left hand and keeps it there", "seconds": 8.0}):
-        assert arms(**kw) == []
+        assert arms(**kw) == {}
     req = Request(text="a person raises the left hand", seconds=8.0, seed=1)
     m, once = generate(req)[0], pipeline.generate(req, _once=True)[0]
     pos = m.positions()
@@ -860,6 +869,17 @@ def test_a_long_raise_is_lowered_after_it():
     assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
     assert np.array_equal(m.root_translation, once.root_translation)
     assert not np.array_equal(m.rotations, once.rotations)
+    # on a walk: raised, then down and swinging, the walk itself the first pass's
+    req = Request(text="a person walks forward while raising the right hand", seconds=6.0)
+    m, once = generate(req)[0], pipeline.generate(req, _once=True)[0]
+    pos = m.positions()
+    up = pos[:, JOINT_INDEX["right_wrist"], 2] - pos[:, JOINT_INDEX["right_shoulder"], 2]
+    assert up[:start].max() > 0.1 and up[start + int(0.5 * m.fps):].max() < -0.2
+    assert np.ptp(pos[start + int(0.5 * m.fps):, JOINT_INDEX["right_wrist"], 1]
+                  - pos[start + int(0.5 * m.fps):, 0, 1]) > 0.1          # it swings
+    rest = [j for j in range(22) if j not in PART_INDICES["right_arm"]]
+    assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
+    assert np.array_equal(m.root_translation, once.root_translation)
 
 
 def test_left_means_the_characters_left():

@@ -56,28 +56,38 @@ def _plan(request):
 
 
 # A raise is one up-and-down in the data (its clips: median 2.55 s, nine in ten under 4.4 s),
-# and asked for longer, the network raises again and again, which reads as a wave. A standing
-# raise longer than RAISE_SECONDS + 1 s is generated as asked, then the raising arms are
-# regenerated hanging from RAISE_SECONDS on, as an edit (pipeline). Said as two periods
-# instead ("..., then stands still"), the other arm rose in the second now and then (left /
-# right leakage 1 of 32 clips, and on the bench's seed).
+# and asked for longer, the network raises again and again, which reads as a wave. A raise
+# longer than RAISE_SECONDS + 1 s is generated as asked, then the raising arms are regenerated
+# from RAISE_SECONDS on, as an edit (pipeline): hanging when standing, swinging as the legs'
+# action swings them when walking or running. Said as two periods instead ("..., then stands
+# still"), the other arm rose in the second now and then (left / right leakage 1 of 32 clips,
+# and on the bench's seed). Composed onto a walk or run, 6 s: raises read as raise 0.75 ->
+# 1.00 (BENCHMARKS.md "A raise while walking is lowered too").
 RAISE_SECONDS = 2.5
 
 
 def raising_arms(request, periods):
-    """The arms of a lone standing raise longer than RAISE_SECONDS + 1 s, to be lowered
-    after RAISE_SECONDS; [] otherwise: a raise held or done again (HELD_OR_REPEATED), and
-    where the request holds anything (a path, an edit, keyframes) or loops."""
+    """{arm: its text after RAISE_SECONDS} for the arms of a lone raise longer than
+    RAISE_SECONDS + 1 s, standing (the idle text) or on legs that walk or run (their
+    action's arm swing, as the decomposer says it); {} otherwise: a raise held or done again
+    (HELD_OR_REPEATED), legs that do something else, and where the request holds anything (a
+    path, an edit, keyframes) or loops."""
     if (len(periods) != 1 or request.seconds <= RAISE_SECONDS + 1.0 or request.loop
             or request.trajectory is not None or request.edit is not None
             or request.keyframes is not None):
-        return []
+        return {}
     parts = periods[0]["parts"]
-    if any(not _idle(k, parts[k]) for k in LEGS):
-        return []
     arms = [k for k in ARMS if _raises(k, parts[k])]
     said = _words(request.text) | set().union(*(_words(parts[k]) for k in arms))
-    return [] if said & HELD_OR_REPEATED else arms
+    if not arms or said & HELD_OR_REPEATED:
+        return {}
+    if all(_idle(k, parts[k]) for k in LEGS):
+        return {k: V.IDLE[k] for k in arms}
+    legs = _said_alone(parts["left_leg"]) or {}         # "walks forward": the arms swing
+    swing = {k: legs.get(k) for k in arms}
+    if all(t and t != V.IDLE[k] and follows_body(k, t) for k, t in swing.items()):
+        return swing
+    return {}
 
 
 def _raises(arm, text):

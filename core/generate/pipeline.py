@@ -20,7 +20,6 @@ import numpy as np
 from .. import quat as Q
 from ..footpin import contact_runs
 from ..motion import Motion, resample
-from ..text import vocabulary as V
 from ..trajectory import parse_trajectory, sample_path
 from . import compose, postprocess as P
 from . import representation as R
@@ -80,7 +79,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     L = max(2, int(np.ceil((n_out - 1) * fps_m / fps_out - 1e-9)) + 1)
     _report(progress, 0.0, "reading the text")
     periods = compose.plan(req)
-    lower = compose.raising_arms(req, periods) if init is None and not _once else []
+    lower = compose.raising_arms(req, periods) if init is None and not _once else {}
     if lower:
         return _raise_once(req, lower, progress, model)
     implied = compose.implied_path(req, periods) if init is None else None
@@ -150,17 +149,16 @@ def _draft_kept(mask, periods, frame_period, parts, fps_m):
     return keep
 
 
-def _raise_once(req, arms, progress, model):
-    """A long standing raise (compose.raising_arms): generated as asked, then the raising
-    arms regenerated hanging from compose.RAISE_SECONDS on (the rest is the first pass's,
-    bit for bit)."""
+def _raise_once(req, lower, progress, model):
+    """A long raise (compose.raising_arms, {arm: text after it}): generated as asked, then
+    the raising arms regenerated with their `lower` texts from compose.RAISE_SECONDS on
+    (hanging, or swinging with the walk; the rest is the first pass's, bit for bit)."""
     bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
     styled = dataclasses.replace(req, style=compose.style_of(req))     # the lowering's too
     out = []
-    for base, m, start in _second_pass(styled, bases, {p: V.IDLE[p] for p in arms},
-                                       compose.RAISE_SECONDS, "lowering the arm", progress,
-                                       model):
-        m.meta = dict(base.meta, raise_once={"arms": arms, "from_frame": start},
+    for base, m, start in _second_pass(styled, bases, lower, compose.RAISE_SECONDS,
+                                       "lowering the arm", progress, model):
+        m.meta = dict(base.meta, raise_once={"arms": list(lower), "from_frame": start},
                       timing=m.meta["timing"])
         out.append(m)
     return out
