@@ -289,6 +289,9 @@ CASES = [
     ("steps sideways to the right about 2 metres", None,     # a step's distance is said
      [{"ll": "steps sideways about 2 metres", "rl": "steps sideways about 2 metres",
        "tr": "sideways about 2 metres"}]),
+    ("takes 3 steps forward 2 metres", None,                  # both amounts, each its own
+     [{"ll": "takes 3 steps forward 2 metres", "rl": "takes 3 steps forward 2 metres",
+       "tr": "forward 2 metres"}]),
     ("a person steps back half a metre", None,                # the half is not read again
      [{"ll": "0.5 metres", "rl": "0.5 metres", "tr": "backward 0.5 metres"}]),
     ("a person walks forward one hundred metres", None,

@@ -55,6 +55,7 @@ class _Action:
         self.action, self.start, self.end, self.negated = action, start, end, negated
         self.side = self.limb = self.direction = None
         self.prefix, self.suffix, self.amount = [], [], None
+        self.distance = self.steps_text = None     # "2 metres" and "3 steps", each as said
         self.count, self.metres, self.steps, self.degrees = 1, None, None, None
         self.state = False  # "with his hands raised": a held state, no manner of its own
         self.verb = ""  # the surface verb (lemmas): "strut", "drag himself"; the unknown word
@@ -495,6 +496,7 @@ def _haul_walks(seg):
             w.action, w.side, w.limb, w.start, w.end, w.prefix = "walk", None, None, \
                 a.start, a.end, []
             a.direction, a.metres, a.steps, a.amount, a.count = None, None, None, None, 1
+            a.distance = a.steps_text = None
             a.suffix = [m for m in a.suffix if m not in ("quickly", "fast", "slowly")]
             seg.actions.insert(seg.actions.index(a) + 1, w)
         else:
@@ -645,10 +647,11 @@ def _modifiers(a, toks, prv, nxt, blocked):
             num = f"{value:g}"
             if unit in V.DISTANCE_UNITS and not V.sized(words, j, j + n):   # "a 2 m pole"
                 a.metres = value * V.DISTANCE_UNITS[unit]
-                a.amount = f"{lead}{num} {'metres' if V.DISTANCE_UNITS[unit] == 1.0 else unit}"
+                a.amount = a.distance = (
+                    f"{lead}{num} {'metres' if V.DISTANCE_UNITS[unit] == 1.0 else unit}")
             elif unit in V.STEP_NOUNS or toks[j + n].lemma == "step":
                 a.steps = value
-                a.amount = "a step" if value == 1 else (
+                a.amount = a.steps_text = "a step" if value == 1 else (
                     " ".join(words[j:j + n]) + " steps" if n and not words[j].isdigit()
                     else f"{num} steps")
             elif unit in ("degrees", "degree", "°"):
@@ -681,12 +684,14 @@ def _action_texts(a):
         direction = V.one_side(direction, a.side or spec.get("side"))
     if a.action == "turn":
         direction = (direction or "around") + (f" {a.degrees:g} degrees" if a.degrees else "")
-    steps = a.amount if a.steps is not None else "a few steps"
+    steps = a.steps_text if a.steps is not None else "a few steps"
     moves, also = V.action_parts(a.action, side=a.side, direction=direction, limb=a.limb,
                                  steps=steps)
     extra = list(a.suffix)
-    if a.action in V.LOCOMOTION_ACTIONS and a.amount and (a.action != "step" or a.steps is None):
-        extra.append(a.amount)          # a step's count is in its text; its distance is not
+    if a.action in V.LOCOMOTION_ACTIONS and a.action != "step" and a.amount:
+        extra.append(a.amount)
+    elif a.action == "step" and a.distance:
+        extra.append(a.distance)        # a step's count is in its text; its distance is not
     if a.count > 1:
         extra.append(V.COUNT_WORDS.get(a.count, f"{a.count} times"))
     for p, t in moves.items():
