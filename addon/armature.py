@@ -7,6 +7,7 @@ T-pose in world-parallel axes; action_io converts them into each bone's own rest
 import bpy
 import numpy as np
 
+from ..core import numeric as N
 from ..core import quat as Q
 from ..core.errors import MotionError
 from ..core.skeleton import (HEAD_TOP, JOINT_INDEX, JOINTS, PARENTS, REST_OFFSETS,
@@ -152,7 +153,7 @@ def rest_frames(armature, bone_map):
     rot = mats[:, :3, :3] / np.linalg.norm(mats[:, :3, :3], axis=-2, keepdims=True)
     B = Q.mul(Q.conj(C)[None], Q.from_matrix(rot))
     heads = Q.rotate(Q.conj(C)[None], mats[:, :3, 3])
-    scale = float(np.cbrt(abs(np.linalg.det(np.array(armature.matrix_world)[:3, :3]))))
+    scale = float(N.cbrt(abs(np.linalg.det(np.array(armature.matrix_world)[:3, :3]))))
     return C, B, heads, scale
 
 

@@ -12,6 +12,7 @@ Headings are core.quat's (heading_of): 0 facing -Y, + when the character turns t
 """
 import numpy as np
 
+from . import numeric as N
 from .errors import MotionError
 from .motion import foot_contacts
 from .quat import heading_of
@@ -80,12 +81,12 @@ def limb_angle(positions, a, b, c):
     v = positions[:, J[c]] - positions[:, J[b]]
     cos = np.sum(u * v, axis=-1) / np.maximum(
         np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), 1e-12)
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return np.degrees(N.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 def _signed_angle(v, axis, up=UP):
     """Tilt (degrees) of vectors v from `up` towards `axis` (both per frame)."""
-    return np.degrees(np.arctan2(np.sum(v * axis, axis=-1), np.sum(v * up, axis=-1)))
+    return np.degrees(N.arctan2(np.sum(v * axis, axis=-1), np.sum(v * up, axis=-1)))
 
 
 def pose_descriptors(positions, fps):

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import numeric as N
 from . import quat as Q
 from .atomic import write_text
 from .errors import MotionError
@@ -407,13 +408,13 @@ def save_bvh(bvh, path):
 def euler_zxy(q):
     """Intrinsic Z, X, Y angles in degrees (R = Rz Rx Ry) of unit quaternions (..., 4)."""
     m = Q.to_matrix(q)
-    x = np.arcsin(np.clip(m[..., 2, 1], -1.0, 1.0))
-    y = np.arctan2(-m[..., 2, 0], m[..., 2, 2])
-    z = np.arctan2(-m[..., 0, 1], m[..., 1, 1])
+    x = N.arcsin(np.clip(m[..., 2, 1], -1.0, 1.0))
+    y = N.arctan2(-m[..., 2, 0], m[..., 2, 2])
+    z = N.arctan2(-m[..., 0, 1], m[..., 1, 1])
     # gimbal lock (x = +-90 deg): y and z share one axis; put it all in z
     lock = np.abs(m[..., 2, 1]) > 1.0 - 1e-9
     y = np.where(lock, 0.0, y)
-    z = np.where(lock, np.arctan2(m[..., 1, 0], m[..., 0, 0]), z)
+    z = np.where(lock, N.arctan2(m[..., 1, 0], m[..., 0, 0]), z)
     return np.degrees(np.stack([z, x, y], axis=-1))
 
 

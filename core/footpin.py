@@ -9,6 +9,7 @@ G (T, B, 4) and heads (T, B, 3), as core.rigapply predicts them.
 """
 import numpy as np
 
+from . import numeric as N
 from . import quat as Q
 from .motion import foot_contacts
 
@@ -28,7 +29,7 @@ def _unit(v):
 
 
 def _angle(u, v):
-    return np.arccos(np.clip(np.sum(_unit(u) * _unit(v), -1), -1.0, 1.0))
+    return N.arccos(np.clip(np.sum(_unit(u) * _unit(v), -1), -1.0, 1.0))
 
 
 def two_bone_turns(pa, pb, pc, target, hinge):
@@ -42,8 +43,8 @@ def two_bone_turns(pa, pb, pc, target, hinge):
     lat = np.clip(np.linalg.norm(target - pa, axis=-1), np.abs(lab - lbc) + 1e-9,
                   (lab + lbc) * (1.0 - 1e-9))
     hip_now, knee_now = _angle(pc - pa, pb - pa), _angle(pa - pb, pc - pb)
-    hip_new = np.arccos(np.clip((lab ** 2 + lat ** 2 - lbc ** 2) / (2 * lab * lat), -1, 1))
-    knee_new = np.arccos(np.clip((lab ** 2 + lbc ** 2 - lat ** 2) / (2 * lab * lbc), -1, 1))
+    hip_new = N.arccos(np.clip((lab ** 2 + lat ** 2 - lbc ** 2) / (2 * lab * lat), -1, 1))
+    knee_new = N.arccos(np.clip((lab ** 2 + lbc ** 2 - lat ** 2) / (2 * lab * lbc), -1, 1))
     bend = np.cross(pb - pa, pc - pa)                # the chain's plane normal
     straight = np.linalg.norm(bend, axis=-1) < 1e-6 * lab * lbc
     bend = _unit(np.where(straight[:, None], hinge, bend))

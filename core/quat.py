@@ -1,6 +1,8 @@
 """Vectorised unit-quaternion helpers, (w, x, y, z) order, broadcasting over leading axes."""
 import numpy as np
 
+from . import numeric as N
+
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
 
@@ -102,13 +104,13 @@ def between(a, b):
 
 def angle(q):
     """Rotation angle in radians of unit quaternions."""
-    return 2.0 * np.arccos(np.clip(np.abs(q[..., 0]), 0.0, 1.0))
+    return 2.0 * N.arccos(np.clip(np.abs(q[..., 0]), 0.0, 1.0))
 
 
 def angle_between(a, b):
     """Angle in radians between the rotations a and b (atan2 form: no arccos error near 0)."""
     d = mul(conj(a), b)
-    return 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0]))
+    return 2.0 * N.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0]))
 
 
 def make_continuous(q, axis=0):
@@ -128,7 +130,7 @@ def slerp(a, b, t):
     d = np.sum(a * b, axis=-1, keepdims=True)
     b = np.where(d < 0, -b, b)
     d = np.abs(d)
-    theta = np.arccos(np.clip(d, -1.0, 1.0))
+    theta = N.arccos(np.clip(d, -1.0, 1.0))
     sin = np.sin(theta)
     small = sin < 1e-6
     wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) / np.where(small, 1.0, sin))
@@ -143,7 +145,7 @@ def slerp(a, b, t):
 def heading_of(direction):
     """Heading of horizontal direction vectors (..., 2 or 3): 0 = -Y, + = turned left."""
     direction = np.asarray(direction)
-    return np.arctan2(direction[..., 0], -direction[..., 1])
+    return N.arctan2(direction[..., 0], -direction[..., 1])
 
 
 def yaw(q):

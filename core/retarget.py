@@ -21,6 +21,7 @@ import os
 
 import numpy as np
 
+from . import numeric as N
 from . import quat as Q
 from .bvh import UNITS, Bvh, bvh_world, read_bvh, rest_positions, up_rotation
 from .errors import MotionError
@@ -388,7 +389,7 @@ def _facing(rest):
     """Rotation matrix turning the SMPL rest frame to the source rest's heading (Z up)."""
     i = JOINT_INDEX
     left = rest[i["left_hip"]] - rest[i["right_hip"]]
-    a = np.arctan2(left[1], left[0])
+    a = N.arctan2(left[1], left[0])
     return Q.to_matrix(Q.from_yaw(a))
 
 
@@ -552,7 +553,7 @@ def quality(bvh, motion, mapping=None, contact_height=CONTACT_HEIGHT):
         u = src[:, i[b]] - src[:, i[a]]
         v = pos[:, i[b]] - pos[:, i[a]]
         cos = np.sum(u * v, -1) / (np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1))
-        angles.append(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+        angles.append(np.degrees(N.arccos(np.clip(cos, -1.0, 1.0))))
     angles = np.array(angles)
     toes = list(TOES)
     src = src * leg_scale(src)               # toe heights in SMPL metres, as retarget() aligns them
@@ -570,7 +571,7 @@ def quality(bvh, motion, mapping=None, contact_height=CONTACT_HEIGHT):
         "penetration_m": float(max(0.0, -(hm.min() - min(0.0, hs.min())))),
         "bone_len_mm": float(1000 * np.ptp(lengths, axis=0).max()),
         "flips": int(np.sum(dots < 0)),
-        "max_step_deg": float(np.degrees(2 * np.arccos(np.clip(np.abs(dots), 0, 1))).max())
+        "max_step_deg": float(np.degrees(2 * N.arccos(np.clip(np.abs(dots), 0, 1))).max())
         if len(dots) else 0.0,
     }
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import footpin
+from . import numeric as N
 from . import quat as Q
 from .errors import MotionError
 from .retarget import (CONTACT_HEIGHT, _FROM_POSITIONS, resolve_mapping, retarget_joints,
@@ -275,7 +276,7 @@ def direction_errors(motion, rig, pose):
         u = pose.heads[:, idx[JOINTS[n]]] - pose.heads[:, idx[name]]
         v = P[:, n] - P[:, j]
         cos = np.sum(u * v, -1) / np.linalg.norm(u, axis=-1) / np.linalg.norm(v, axis=-1)
-        out[:, j] = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        out[:, j] = np.degrees(N.arccos(np.clip(cos, -1.0, 1.0)))
     return out
 
 

@@ -16,6 +16,7 @@ import re
 
 import numpy as np
 
+from . import numeric as N
 from .errors import MotionError
 
 # Tip joints: End Sites of a BVH and tails of leaf bones, added as joints under this suffix.
@@ -258,7 +259,7 @@ def auto_map(names, parents, rest):
         found["legs"] = f"{_describe(names, legs[0])} | {_describe(names, legs[1])}"
         found["spine"] = _describe(names, [pelvis] + spine)
         _refuse(found, ["an upright spine (pelvis to head runs "
-                        f"{np.degrees(np.arctan2(up[2], np.linalg.norm(up[:2]))):.0f} degrees "
+                        f"{np.degrees(N.arctan2(up[2], np.linalg.norm(up[:2]))):.0f} degrees "
                         "from level: not a standing humanoid)"])
     # Across the body: from one leg to the other; which one is left, from where toes point.
     across = rest[legs[0]].mean(axis=0) - rest[legs[1]].mean(axis=0)

@@ -851,6 +851,19 @@ def test_a_long_raise_is_lowered_after_it():
     for kw in ({"text": "a person raises the left hand", "seconds": 3.0},
                {"text": "a person walks forward with the left hand raised", "seconds": 8.0},
                {"text": "a person kicks and raises the left hand", "seconds": 8.0},
+               {"text": "a person kicks with the left leg and raises the left hand",
+                "seconds": 8.0},
+               {"text": "a person jumps and raises both hands", "seconds": 6.0},
+               {"text": "a person hops on the left leg and raises the right hand",
+                "seconds": 6.0},
+               {"text": "a person walks forward and raises the right hand to wave",
+                "seconds": 6.0},
+               {"text": "a person walks forward raising the right hand the whole time",
+                "seconds": 6.0},
+               {"text": "a person walks forward raising the right hand up and down",
+                "seconds": 6.0},
+               {"text": "a person stands and raises the right hand", "seconds": 6.0,
+                "parts": {"left_leg": "walks forward"}},
                {"text": "a person waves the left hand", "seconds": 8.0},
                {"text": "a person raises the left hand", "seconds": 8.0, "loop": True},
                {"text": "a person raises both hands three times", "seconds": 8.0},
@@ -864,7 +877,8 @@ def test_a_long_raise_is_lowered_after_it():
     # raised, then hanging (as one period of 8 s, it rose two or three times: a wave to the
     # evaluators); the rest is the first pass's, bit for bit
     assert up[:start].max() > 0.1 and up[start + int(0.5 * m.fps):].max() < -0.3
-    assert m.meta["raise_once"] == {"arms": ["left_arm"], "from_frame": start}
+    assert m.meta["raise_once"] == {"arms": ["left_arm"], "from_frame": start,
+                                    "then": {"left_arm": V.IDLE["left_arm"]}}
     rest = [j for j in range(22) if j not in PART_INDICES["left_arm"]]
     assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
     assert np.array_equal(m.root_translation, once.root_translation)

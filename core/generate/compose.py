@@ -67,27 +67,29 @@ RAISE_SECONDS = 2.5
 
 
 def raising_arms(request, periods):
-    """{arm: its text after RAISE_SECONDS} for the arms of a lone raise longer than
-    RAISE_SECONDS + 1 s, standing (the idle text) or on legs that walk or run (their
-    action's arm swing, as the decomposer says it); {} otherwise: a raise held or done again
-    (HELD_OR_REPEATED), legs that do something else, and where the request holds anything (a
-    path, an edit, keyframes) or loops."""
+    """{arm: its text after RAISE_SECONDS} for the arms of a lone plain raise longer than
+    RAISE_SECONDS + 1 s, standing (the idle text) or on both legs walking or running (their
+    gait's arm swing, GAIT_SWINGS, as the decomposer says it); {} otherwise: a raise joined to
+    another arm action ("to wave"), held or done again (HELD_OR_REPEATED, "up and down"), legs
+    that do something else (jump, hop, kick), and where the request holds anything (a path,
+    an edit, keyframes) or loops."""
     if (len(periods) != 1 or request.seconds <= RAISE_SECONDS + 1.0 or request.loop
             or request.trajectory is not None or request.edit is not None
             or request.keyframes is not None):
         return {}
     parts = periods[0]["parts"]
-    arms = [k for k in ARMS if _raises(k, parts[k])]
+    # a plain raise: not "raises the right hand and waves the right hand" ("... to wave")
+    arms = [k for k in ARMS if _raises(k, parts[k]) and " and " not in parts[k]]
     said = _words(request.text) | set().union(*(_words(parts[k]) for k in arms))
-    if not arms or said & HELD_OR_REPEATED:
+    if not arms or said & HELD_OR_REPEATED or "up and down" in (request.text or ""):
         return {}
     if all(_idle(k, parts[k]) for k in LEGS):
         return {k: V.IDLE[k] for k in arms}
+    if parts["left_leg"] != parts["right_leg"]:
+        return {}
     legs = _said_alone(parts["left_leg"]) or {}         # "walks forward": the arms swing
     swing = {k: legs.get(k) for k in arms}
-    if all(t and t != V.IDLE[k] and follows_body(k, t) for k, t in swing.items()):
-        return swing
-    return {}
+    return swing if all(t in GAIT_SWINGS for t in swing.values()) else {}
 
 
 def _raises(arm, text):
@@ -101,7 +103,10 @@ def _raises(arm, text):
 
 # words that ask for a raise held up or done again, which the lowering would undo
 HELD_OR_REPEATED = {"keeps", "keep", "keeping", "holds", "hold", "holding", "times", "twice",
-                    "repeatedly", "again", "lowers", "lower", "lowering"}
+                    "repeatedly", "again", "lowers", "lower", "lowering", "whole", "throughout",
+                    "continuously", "constantly", "continually", "all", "seconds", "minutes"}
+# the arms' texts of the gaits a raise is lowered on: the data's composites are walks and runs
+GAIT_SWINGS = {V.ACTIONS[a]["also"]["arms"] for a in ("walk", "run", "dash")}
 
 
 def style_of(request):

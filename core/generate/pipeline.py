@@ -158,7 +158,8 @@ def _raise_once(req, lower, progress, model):
     out = []
     for base, m, start in _second_pass(styled, bases, lower, compose.RAISE_SECONDS,
                                        "lowering the arm", progress, model):
-        m.meta = dict(base.meta, raise_once={"arms": list(lower), "from_frame": start},
+        m.meta = dict(base.meta, raise_once={"arms": list(lower), "from_frame": start,
+                                             "then": dict(lower)},
                       timing=m.meta["timing"])
         out.append(m)
     return out

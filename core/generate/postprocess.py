@@ -10,6 +10,7 @@ feet (only where no path, base or key holds it).
 """
 import numpy as np
 
+from .. import numeric as N
 from .. import quat as Q
 from ..footpin import contact_runs, two_bone_turns
 from ..skeleton import JOINT_INDEX, PART_INDICES, TOES
@@ -101,7 +102,7 @@ def gaussian(x, sigma):
     r = int(np.ceil(3 * sigma))
     if sigma <= 0 or len(x) < 2:
         return x
-    w = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    w = N.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
     w /= w.sum()
     pad = np.pad(x, ((r, r), (0, 0)), mode="edge")
     return sum(w[i] * pad[i:i + len(x)] for i in range(2 * r + 1))
@@ -318,7 +319,7 @@ def _held_heading(foot, heel, runs, fps):
     is down (a planted foot does not swivel about its ankle; the network turns it as the body
     turns, up to 15 deg a 20 fps frame on a curve), then eases back to the network's over the
     roll-off (about the pinned toe: a pivot on the ball of the foot) and after it."""
-    psi = np.unwrap(np.arctan2(foot[:, 1], foot[:, 0]))
+    psi = np.unwrap(N.arctan2(foot[:, 1], foot[:, 0]))
     turn = np.zeros(len(foot))
     ease = max(int(round(HEADING_EASE * fps)), 1)
     starts = [s for s, _ in runs[1:]] + [len(foot)]

@@ -17,6 +17,7 @@ torso owns the pelvis tilt/roll and the spine, each leg its joints and its foot 
 """
 import numpy as np
 
+from .. import numeric as N
 from .. import quat as Q
 from ..motion import Motion, foot_contacts, forward_kinematics
 from ..skeleton import NUM_JOINTS, PART_INDICES, PARTS, REST_OFFSETS
@@ -133,7 +134,7 @@ def decode(x):
     """(root (T, 3), rotations (T, 22, 4), contacts (T, 4) bool) from features."""
     x = np.asarray(x, dtype=np.float64)
     T = x.shape[0]
-    yaw = np.arctan2(x[:, 3], x[:, 4])
+    yaw = N.arctan2(x[:, 3], x[:, 4])
     rots = np.empty((T, NUM_JOINTS, 4))
     rots[:, 0] = Q.mul(Q.from_yaw(yaw), sixd_to_quat(x[:, TILT]))
     rots[:, 1:] = sixd_to_quat(x[:, JOINT0:CONTACTS.start].reshape(T, NUM_JOINTS - 1, 6))
@@ -163,7 +164,7 @@ def features_to_motion(x, fps, origin=(0.0, 0.0, 0.0), yaw=0.0, offsets=REST_OFF
 # ---- ground-plane frames of feature windows ---------------------------------------------
 def frame_of(x, i=0):
     """(origin x, y; yaw) of frame i of a feature array: the frame a window starts in."""
-    return np.array([x[i, 0], x[i, 1]]), float(np.arctan2(x[i, 3], x[i, 4]))
+    return np.array([x[i, 0], x[i, 1]]), float(N.arctan2(x[i, 3], x[i, 4]))
 
 
 def reframe(x, origin, yaw):

@@ -18,6 +18,7 @@ import json
 
 import numpy as np
 
+from .. import numeric as N
 from ..analysis import body_scale, clips, pose_descriptors, rate, smooth, time_bins
 from ..errors import MotionError
 from ..quat import heading_of
@@ -235,7 +236,7 @@ def _trajectory_facts(a, d, s, e):
     if moving:
         turn -= 360.0 * round((body_turn - path_turn) / 360.0)
     fwd, left = float(np.mean(d["speed_forward"])), float(np.mean(d["speed_left"]))
-    off = float(np.degrees(np.arctan2(left, fwd)))       # travel vs facing, + = to the left
+    off = float(np.degrees(N.arctan2(left, fwd)))       # travel vs facing, + = to the left
     go = d["speed"] > MOVE_SPEED * m
     flight_frac = float(np.mean(d["flight"][go])) if np.any(go) else 0.0
     # Feet that never lift are sliding, not running, whatever their contacts say.
