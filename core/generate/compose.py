@@ -105,8 +105,12 @@ def _raises(arm, text):
 HELD_OR_REPEATED = {"keeps", "keep", "keeping", "holds", "hold", "holding", "times", "twice",
                     "repeatedly", "again", "lowers", "lower", "lowering", "whole", "throughout",
                     "continuously", "constantly", "continually", "all", "seconds", "minutes"}
-# the arms' texts of the gaits a raise is lowered on: the data's composites are walks and runs
+# arm texts that follow the legs (a walk's swing), those of the gaits a raise is lowered on
+# (the data's composites are walks and runs), and words of an arm left still or swinging
+FOLLOWING = {spec["also"]["arms"] for spec in V.ACTIONS.values() if "arms" in spec.get("also", {})}
 GAIT_SWINGS = {V.ACTIONS[a]["also"]["arms"] for a in ("walk", "run", "dash")}
+LEFT_TO_THE_BODY = V.STILL_WORDS | {"hangs", "hang", "hanging", "rests", "rest", "resting",
+                                    "swings", "swing", "swinging"}
 
 
 def style_of(request):
@@ -129,8 +133,7 @@ def with_sides(parts):
             continue
         words = text.split()
         bare = [" ".join(re.findall(r"[a-z]+", w.lower())) for w in words]
-        said = set(re.findall(r"[a-z]+", text.lower()))
-        if said & (set(V.SIDE_WORDS) | set(V.PLURAL_LIMB_NOUNS) | {"other"}):
+        if set(" ".join(bare).split()) & (set(V.SIDE_WORDS) | set(V.PLURAL_LIMB_NOUNS) | {"other"}):
             continue
         nouns = [i for i, w in enumerate(bare) if V.BODY_NOUNS.get(w) == limb]
         if nouns:
@@ -284,12 +287,6 @@ def said_distance(text):
 
 def _words(text):
     return set((text or "").lower().replace(",", " ").split())
-
-
-# arm texts that follow the legs (a walk's swing) and words of an arm left still or swinging
-FOLLOWING = {spec["also"]["arms"] for spec in V.ACTIONS.values() if "arms" in spec.get("also", {})}
-LEFT_TO_THE_BODY = V.STILL_WORDS | {"hangs", "hang", "hanging", "rests", "rest", "resting",
-                                    "swings", "swing", "swinging"}
 
 
 def follows_body(part, text):

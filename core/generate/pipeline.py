@@ -49,10 +49,12 @@ EDIT_DRAFT_STRENGTH = 0.25
 # their own (_draft_kept), the network making only the EDIT_SEAM_SECONDS at each seam into
 # the base: denoised with the base known, even from noise level 0.02, the network gives a
 # waving arm on a walk the walk's own swing back (0.4 of a standard deviation off the draft),
-# and the wave read as a raise. Held-out edits over 4
-# seeds (BENCHMARKS.md "Edits keep their draft"): set 1 / set 2 0.844 / 0.760 -> 0.906 / 0.844.
-# The legs, torso and ground path are still denoised whole: they must fit the base's contacts;
-# so is an arm told to idle or to swing with the legs (compose.follows_body), in those periods.
+# and the wave read as a raise. Held-out edits over 4 seeds (BENCHMARKS.md "Edits keep their
+# draft"): set 1 / set 2 0.844 / 0.760 -> 0.906 / 0.844. The legs, torso and ground path are
+# still denoised whole: they must fit the base's contacts; so is an arm told to idle or to
+# swing with the legs (compose.follows_body), in those periods: kept from the draft, a raise's
+# lowering read as raise 0.917 instead of 1.000 (tools/raise_check.py, 8 s) and a walk's swing
+# came out of phase with the legs.
 EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
 EDIT_SEAM_SECONDS = 0.5
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
@@ -130,11 +132,8 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
 
 def _draft_kept(mask, periods, frame_period, parts, fps_m):
     """(L, F) bool: the channels of each part of EDIT_KEEP_PARTS among `parts` on the edited
-    frames of the periods where it acts on its own (not idle, nor an arm's swing with the
-    legs: compose.follows_body), at least EDIT_SEAM_SECONDS from either end of each such run of
-    frames that lies inside the motion. An idle or swinging arm is made by the network around
-    the known body (kept from the draft, a raise's lowering read as raise 0.917 instead of
-    1.000, tools/raise_check.py at 8 s, and a walk's swing came out of phase with the legs)."""
+    frames of the periods where it acts on its own (not compose.follows_body), at least
+    EDIT_SEAM_SECONDS from either end of each such run of frames that lies inside the motion."""
     L = mask.shape[0]
     seam = int(round(EDIT_SEAM_SECONDS * fps_m))
     keep = np.zeros_like(mask)
