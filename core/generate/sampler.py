@@ -21,7 +21,6 @@ from ..errors import MotionError
 from ..paths import GENERATOR_DIR as MODEL_DIR
 from ..runtime import session
 from . import representation as R
-from .refiner import REFINED, Refiner
 from .schedule import alpha_bar, ddim_times
 
 REBUILD = "make train"
@@ -70,8 +69,6 @@ class Model:
                               f"this code uses {R.FEATURES} (rebuild it with: {REBUILD})")
         self.alpha_bar = ab
         self.session = session(onnx_path, threads, rebuild=REBUILD, what="generator")
-        self.refiner = Refiner(self.dir, threads) if (self.dir / "refiner.json").is_file() \
-            else None
         self.version = str(self.config.get("version", "unknown"))
 
     def run(self, feeds):
@@ -135,25 +132,14 @@ class Model:
         prev = None
         lo, hi = progress_span
         unguided = unguided if init is None else 0
-        last = None                     # the generator's latest x0 (refined steps keep its
-        for i, t in enumerate(times):   # ground position and contacts)
-            if last is not None and self.refiner is not None and t / T <= self.refiner.t_max:
-                x0 = last.copy()
-                x0[:, :L, REFINED] = self.refiner.x0(x[:, :L], t / T)
-            elif guided and i >= unguided:
+        for i, t in enumerate(times):
+            if guided and i >= unguided:
                 out = self.run({"x_t": np.concatenate([x, x]),
                                 "t": np.full(rows, t / T, np.float32), **feeds})
                 x0 = out[K:] + guidance * (out[:K] - out[K:])
             else:
                 x0 = self.run({"x_t": x, "t": np.full(K, t / T, np.float32),
                                **{k: v[:K] for k, v in feeds.items()}})
-            if self.refiner is not None and t / T <= self.refiner.t_max:
-                if last is None:
-                    last = x0
-                    x0 = x0.copy()
-                    x0[:, :L, REFINED] = self.refiner.x0(x[:, :L], t / T)
-            else:
-                last = x0
             if tie is not None:
                 src, dst, ch = tie
                 kn[:, dst, ch] = x0[:, src, ch]
