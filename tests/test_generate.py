@@ -888,12 +888,69 @@ def test_a_long_raise_is_lowered_after_it():
     m, once = generate(req)[0], pipeline.generate(req, _once=True)[0]
     pos = m.positions()
     up = pos[:, JOINT_INDEX["right_wrist"], 2] - pos[:, JOINT_INDEX["right_shoulder"], 2]
-    assert up[:start].max() > 0.1 and up[start + int(0.5 * m.fps):].max() < -0.2
-    assert np.ptp(pos[start + int(0.5 * m.fps):, JOINT_INDEX["right_wrist"], 1]
-                  - pos[start + int(0.5 * m.fps):, 0, 1]) > 0.1          # it swings
+    after = start + int(round(pipeline.LOWER_SECONDS * m.fps))     # lowered over this long
+    assert up[:start].max() > 0.1 and up[after:].max() < -0.2
     rest = [j for j in range(22) if j not in PART_INDICES["right_arm"]]
     assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
     assert np.array_equal(m.root_translation, once.root_translation)
+    # ... as wide as the other arm's swing and opposite to it (made by the network around the
+    # known body it swung half as wide: postprocess.mirrored_swing)
+    f, g = _ahead(m, "right_wrist")[after:], _ahead(m, "left_wrist")[after:]
+    assert 0.7 < np.ptp(f) / np.ptp(g) < 1.4 and np.corrcoef(f, g)[0, 1] < -0.5
+
+
+def _swinging(T=120, fps=30.0, period=1.0, arm="right"):
+    """A standing body whose `arm` (along X in the rest pose) swings forward and back about
+    its shoulder (a sinusoid about the vertical)."""
+    from core.motion import Motion
+    from core.skeleton import REST_OFFSETS
+    rots = np.tile([1.0, 0.0, 0.0, 0.0], (T, 22, 1))
+    phase = 2 * np.pi * np.arange(T) / (period * fps)
+    rots[:, JOINT_INDEX[f"{arm}_shoulder"]] = Q.from_axis_angle(
+        np.array([0.0, 0.0, 1.0]), 0.5 * np.sin(phase))
+    return Motion(fps, np.zeros((T, 3)), rots, REST_OFFSETS.copy())
+
+
+def test_a_lowered_arm_swings_as_the_other_mirrored_half_a_period_later():
+    m = _swinging()
+    out = P.mirrored_swing(m, "left_arm", 60)
+    # before the start and every other joint: the motion's own, bit for bit
+    others = [j for j in range(22) if j not in PART_INDICES["left_arm"]]
+    assert np.array_equal(out.rotations[:60], m.rotations[:60])
+    assert np.array_equal(out.rotations[:, others], m.rotations[:, others])
+    pos = out.positions()
+    f, g = (pos[60:, JOINT_INDEX[w], 1] for w in ("left_wrist", "right_wrist"))
+    assert np.isclose(np.ptp(f), np.ptp(g), rtol=0.02) and np.corrcoef(f, g)[0, 1] < -0.99
+    # the left shoulder is the right one's mirror image, 15 frames (half of 30) before
+    ls, rs = JOINT_INDEX["left_shoulder"], JOINT_INDEX["right_shoulder"]
+    assert np.allclose(out.rotations[60:, ls], m.rotations[45:-15, rs] * [1, 1, -1, -1])
+    # a slower swing (1.6 s) is found as such; an arm that does not swing gives None
+    slow = P.mirrored_swing(_swinging(T=200, period=1.6), "left_arm", 100)
+    assert np.allclose(slow.rotations[100:, ls],
+                       _swinging(T=200, period=1.6).rotations[76:-24, rs] * [1, 1, -1, -1])
+    assert P.mirrored_swing(_swinging(), "right_arm", 60) is None
+    assert P.mirrored_swing(m, "left_arm", 5) is None          # half a period before: none
+
+
+def test_a_real_walks_left_arm_is_close_to_its_right_arm_mirrored(walk):
+    """On a real walk the right arm's mirrored swing stands in for the left arm's: as wide,
+    as opposite to the right, its joints within about 12 deg (tools/raise_check.py --walking:
+    11.8 deg over the 48 held-out walks and runs)."""
+    start = int(2.0 * walk.fps)
+    out = P.mirrored_swing(walk, "left_arm", start)
+    arm = list(PART_INDICES["left_arm"])
+    off = np.degrees(Q.angle_between(out.rotations[start:, arm], walk.rotations[start:, arm]))
+    f, g = _ahead(out, "left_wrist")[start:], _ahead(walk, "right_wrist")[start:]
+    assert off.mean() < 20.0
+    assert 0.8 < np.ptp(f) / np.ptp(_ahead(walk, "left_wrist")[start:]) < 1.25
+    assert np.corrcoef(f, g)[0, 1] < -0.8
+
+
+def _ahead(m, joint):
+    """(T,) a joint's offset from the pelvis along the body's heading (yaw 0 faces -Y)."""
+    pos, yaw = m.positions(), Q.yaw(m.rotations[:, 0])
+    d = pos[:, JOINT_INDEX[joint], :2] - pos[:, 0, :2]
+    return -np.sin(yaw) * d[:, 0] - np.cos(yaw) * d[:, 1]
 
 
 def test_left_means_the_characters_left():

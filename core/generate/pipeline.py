@@ -57,6 +57,11 @@ EDIT_DRAFT_STRENGTH = 0.25
 # came out of phase with the legs.
 EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
 EDIT_SEAM_SECONDS = 0.5
+# An arm lowered from a raise into a walk's or run's swing while the other arm swings: the
+# network makes the lowering over this long, and the swing after it is the other arm's,
+# mirrored and half its period later (postprocess.mirrored_swing). Made by the network around
+# the known body, the swing came out in phase but about half as wide as the other arm's.
+LOWER_SECONDS = 1.0
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
@@ -154,9 +159,11 @@ def _raise_once(req, lower, progress, model):
     (hanging, or swinging with the walk; the rest is the first pass's, bit for bit)."""
     bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
     styled = dataclasses.replace(req, style=compose.style_of(req))     # the lowering's too
+    arm, text = next(iter(lower.items()))
+    swing = arm if len(lower) == 1 and text in compose.GAIT_SWINGS else None
     out = []
     for base, m, start in _second_pass(styled, bases, lower, compose.RAISE_SECONDS,
-                                       "lowering the arm", progress, model):
+                                       "lowering the arm", progress, model, swing):
         m.meta = dict(base.meta, raise_once={"arms": list(lower), "from_frame": start,
                                              "then": dict(lower)},
                       timing=m.meta["timing"])
@@ -184,16 +191,22 @@ def _arms_later(req, later, progress, model):
     return out
 
 
-def _second_pass(req, bases, texts, seconds, what, progress, model):
+def _second_pass(req, bases, texts, seconds, what, progress, model, swing=None):
     """(base, motion, first edited frame) for each first-pass variation: its parts `texts`
     regenerated as a regional edit from `seconds` to the end, with the variation's seed
-    (the second half of the progress); the motion's timing is both passes'."""
+    (the second half of the progress); the motion's timing is both passes'. swing: an arm
+    lowered into the gait's swing beside the other arm's (LOWER_SECONDS)."""
     for k, base in enumerate(bases):
         start = int(round(seconds * base.fps))
+        edit_base, stop = base, base.num_frames
+        after = start + int(round(LOWER_SECONDS * base.fps))
+        if swing is not None and after < base.num_frames:
+            mirrored = P.mirrored_swing(base, swing, after)
+            if mirrored is not None:
+                edit_base, stop = mirrored, after
         edit = Request(parts=texts, style=req.style, seed=req.seed + k, guidance=req.guidance,
                        steps=req.steps, preset=req.preset,
-                       edit={"base": base, "parts": list(texts),
-                             "frames": (start, base.num_frames)})
+                       edit={"base": edit_base, "parts": list(texts), "frames": (start, stop)})
         part = _scaled(progress, 0.5 + 0.5 * k / len(bases), 0.5 + 0.5 * (k + 1) / len(bases),
                        what)
         m = generate(edit, part, model)[0]

@@ -13,6 +13,7 @@ import numpy as np
 from .. import numeric as N
 from .. import quat as Q
 from ..footpin import contact_runs, two_bone_turns
+from ..motion import mirror
 from ..skeleton import JOINT_INDEX, PART_INDICES, TOES
 from .representation import CONTACTS, split_pelvis
 
@@ -149,6 +150,63 @@ def paste_edit(base, gen, parts, frames):
         out.root_translation[on] = ((1 - wj) * base.root_translation[on]
                                     + wj * gen.root_translation[on])
     return out
+
+
+def mirrored_swing(motion, arm, start, shortest=0.4, longest=2.0, clear=0.3):
+    """The motion with `arm`'s joints from frame `start` on those of the other arm mirrored
+    (core.motion.mirror) half a swing earlier: the opposite swing of a walk's arms. Half a
+    swing by the other arm's own phase (its wrist's forward peaks, phase 0, 1, 2 ..., linear
+    between), so a cadence that changes stays opposite. None where the other arm does not swing
+    (its wrist's forward offset from the pelvis along the heading repeats with no period of
+    `shortest` to `longest` seconds whose autocorrelation reaches `clear`), or where half a
+    swing before `start` is off the clip."""
+    wrist = JOINT_INDEX[("right" if arm == "left_arm" else "left") + "_wrist"]
+    pos = motion.positions()
+    yaw = Q.yaw(motion.rotations[:, 0])
+    ahead = np.stack([-np.sin(yaw), -np.cos(yaw)], -1)        # yaw 0 faces -Y
+    f = np.sum((pos[:, wrist, :2] - pos[:, 0, :2]) * ahead, -1)
+    f = f - f[start:].mean()
+    period = _period(f[start:], int(round(shortest * motion.fps)),
+                     int(round(longest * motion.fps)), clear)
+    if period is None:
+        return None
+    T = motion.num_frames
+    w = max(1, period // 3)
+    peaks = np.array([i for i in range(w, T - w)             # not a clip end's rising edge
+                      if f[i] > 0 and f[i] == f[i - w:i + w + 1].max()])
+    if len(peaks) < 2:
+        return None
+    t = np.arange(T, dtype=np.float64)
+    phase = np.interp(t, peaks, np.arange(len(peaks), dtype=np.float64))
+    phase = np.where(t < peaks[0], (t - peaks[0]) / period, phase)
+    phase = np.where(t > peaks[-1], len(peaks) - 1 + (t - peaks[-1]) / period, phase)
+    if phase[start] - 0.5 < phase[0]:
+        return None
+    src = np.interp(phase[start:] - 0.5, phase, t)
+    i0 = np.clip(np.floor(src).astype(int), 0, T - 1)
+    i1, frac = np.minimum(i0 + 1, T - 1), src - np.floor(src)
+    flipped = mirror(motion)
+    out = motion.copy()
+    for j in PART_INDICES[arm]:
+        if j != 0:
+            out.rotations[start:, j] = Q.slerp(flipped.rotations[i0, j],
+                                               flipped.rotations[i1, j], frac)
+    return out
+
+
+def _period(f, shortest, longest, clear):
+    """Frames of the first autocorrelation peak of f (mean 0) from `shortest` to `longest`
+    near its highest (two periods correlate as well as one), or None below `clear`."""
+    lags = np.arange(1, min(longest, len(f) // 2) + 1)
+    if len(lags) <= shortest or not np.any(f):
+        return None
+    r = np.array([np.dot(f[:-k], f[k:]) / np.sqrt(np.dot(f[:-k], f[:-k]) * np.dot(f[k:], f[k:])
+                                                     + 1e-12) for k in lags])
+    top = r[shortest - 1:].max()
+    if top < clear:
+        return None
+    return int(next(k for k in lags[shortest - 1:] if r[k - 1] >= 0.8 * top
+                    and r[k - 1] >= r[k - 2] and (k == lags[-1] or r[k - 1] >= r[k])))
 
 
 def follow_path(motion, positions, headings=None):
