@@ -291,14 +291,17 @@ def cli_seconds():
     return float(np.median(runs))
 
 
-def caption_tasks(clips):
+def caption_tasks(clips, seed=None):
     """One task per held-out file (not its mirror): a caption sampled for the real clip from
-    its labels and kinematic description, and the clip's own length (at most 10 s)."""
+    its labels and kinematic description (draw `seed`, the bench's SEED by default), and the
+    clip's own length (at most 10 s)."""
     from .text.captions import sample_caption
     from .text.describe import describe
+    seed = SEED if seed is None else seed
     tasks = []
     for i, c in enumerate(c for c in clips if not c.labels["mirrored"]):
-        text = sample_caption(c.labels, describe(c.motion), np.random.default_rng(SEED + i))["text"]
+        rng = np.random.default_rng(seed + i)
+        text = sample_caption(c.labels, describe(c.motion), rng)["text"]
         tasks.append({"id": f"caption/{c.labels['file']}", "kind": "caption", "text": text,
                       "expect": {}, "seconds": min(c.motion.seconds, 10.0), "real": c.motion})
     return tasks

@@ -331,6 +331,43 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     assert travel == pytest.approx([0.0, -metres], abs=1e-6)
 
 
+@pytest.mark.parametrize("text, ends", [
+    ("a person walks forward 4 metres, then waves the right hand", [(0, -4), (0, -4)]),
+    ("someone waves, then walks forward 5 meters", [(0, 0), (0, -5)]),
+    ("a person walks backward 2 metres, then claps", [(0, 2), (0, 2)]),
+    ("a woman runs forward 10 metres, then raises both hands", [(0, -10), (0, -10)]),
+    ("a person walks forward 3 metres, then turns left", None),     # where the turn goes: no
+    ("a person walks forward, then waves", None),                   # no distance said
+    ("a person walks forward 40 metres, then waves", None),         # no walk is that fast
+    ("a person waves, then claps", None)])
+def test_a_said_distance_in_one_of_several_periods_is_walked_there(text, ends):
+    """Each period stays in place or moves straight its said distance; the path holds still
+    through the others and eases in and out of the move."""
+    from core.generate import compose
+    from core.trajectory import sample_path
+    req = Request(text=text, seconds=8.0).validated()[0]
+    periods = compose.plan(req)
+    path = compose.implied_path(req, periods)
+    if ends is None:
+        assert path is None
+        return
+    assert len(periods) == 2 and path["facing"] == 0.0
+    pos, _ = sample_path(path, 241, 30.0)
+    fp = compose.frame_periods(periods, 241)
+    for k, end in enumerate(ends):
+        fr = np.flatnonzero(fp == k)
+        # (the path's times are fractions of the motion; a period's frames are rounded)
+        assert pos[fr[-1]] == pytest.approx(end, abs=0.01)
+        if tuple(end) == (tuple(ends[k - 1]) if k else (0, 0)):          # stays in place
+            assert np.ptp(pos[fr], axis=0).max() < 0.01
+        else:                        # eases in: its first 0.2 s at under half the mean speed
+            speed = np.linalg.norm(np.diff(pos[fr], axis=0), axis=1) * 30.0
+            assert speed[:6].max() < 0.5 * speed.mean()
+    m = gen(text=text, seconds=8.0)[0]
+    assert m.meta["implied_path"] == path
+    assert M.control_metrics(m, path)["avg_err_m"] < 1e-9
+
+
 @pytest.mark.parametrize("text, metres", [
     ("moves forward about 3 metres", 3.0), ("moves forward 10 feet", 3.048),
     ("moves forward 3m", 3.0), ("moves forward three metres.", 3.0),

@@ -227,20 +227,81 @@ RETURN_WORDS = {"back", "return", "returns", "returning", "forth"}
 
 
 def implied_path(request, periods):
-    """The straight path (contract trajectory JSON, facing forward) a request implies: one
-    period whose legs walk (or run, forward) and whose trajectory moves a said distance
-    (DISTANCE_SPEEDS), or moves backward, or sideways to one side (the side may be only in
-    the sentence); None otherwise, and for requests that already hold the ground path (a
-    path, an edit base, keyframes)."""
-    if (len(periods) != 1 or request.trajectory is not None or request.edit is not None
-            or request.keyframes is not None):
+    """The straight path (contract trajectory JSON, facing forward) a request implies; None
+    for requests that already hold the ground path (a path, an edit base, keyframes).
+
+    One period: its legs walk (or run, forward) and its trajectory moves a said distance
+    (DISTANCE_SPEEDS), or moves backward, or sideways to one side (the side may be only in the
+    sentence). Several periods ("walks forward 4 metres, then waves"): each one either stays in
+    place or moves straight with a said distance at a speed its gait has, and one moves; the
+    path holds still through the others and eases in and out of each move (MOVE_EASE)."""
+    if request.trajectory is not None or request.edit is not None or request.keyframes is not None:
         return None
-    parts = periods[0]["parts"]
+    seconds = float(request.seconds)
+    if len(periods) == 1:
+        move = _straight_move(periods[0])
+        if move is None:
+            return None
+        way, gait, metres = move
+        lo, hi = DISTANCE_SPEEDS[gait]
+        if metres is not None and not lo <= metres / seconds <= hi:
+            return None if way == "forward" else _straight(way, IMPLIED_SPEED * seconds)
+        return _straight(way, metres if metres is not None else IMPLIED_SPEED * seconds)
+    w = np.array([p["weight"] for p in periods], dtype=np.float64)
+    bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()])
+    points, times, moved = [[0.0, 0.0]], [0.0], False
+    for k, period in enumerate(periods):
+        a, b = bounds[k], bounds[k + 1]
+        if period["parts"].get("trajectory") == V.IDLE["trajectory"]:
+            continue
+        move = _straight_move(period)
+        if move is None or move[2] is None:
+            return None
+        way, gait, metres = move
+        lo, hi = DISTANCE_SPEEDS[gait]
+        if not lo <= metres / ((b - a) * seconds) <= hi:
+            return None
+        (dx, dy), (x0, y0) = IMPLIED_DIRECTIONS[way], points[-1]
+        for f, d in _eased(metres, (b - a) * seconds):
+            if a + f * (b - a) > times[-1] + 1e-9:
+                points.append([round(x0 + dx * d, 4), round(y0 + dy * d, 4)])
+                times.append(round(a + f * (b - a), 6))
+        moved = True
+    if not moved:
+        return None
+    if times[-1] < 1.0 - 1e-9:
+        points.append(list(points[-1]))
+        times.append(1.0)
+    return {"points": points, "times": times, "facing": 0.0}
+
+
+# A move between periods starts and stops over this long (at most a quarter of its period):
+# the positions of a constant speed from the period's first frame jump from standing.
+MOVE_EASE = 0.6
+
+
+def _eased(metres, seconds, pieces=4):
+    """(fraction of the move's time, metres along it) from 0 to 1: accelerating at a constant
+    rate over the first MOVE_EASE seconds, braking over the last, constant between."""
+    r = min(MOVE_EASE, 0.25 * seconds)
+    v = metres / (seconds - r)
+    ts = np.concatenate([np.linspace(0, r, pieces + 1), np.linspace(seconds - r, seconds,
+                                                                      pieces + 1)])
+    d = np.where(ts <= r, 0.5 * v * ts ** 2 / r,
+                 metres - 0.5 * v * (seconds - ts) ** 2 / r)
+    return list(zip(ts / seconds, d))
+
+
+def _straight_move(period):
+    """(way, gait, metres or None) of a period whose trajectory moves straight one way
+    (IMPLIED_DIRECTIONS): forward with a said distance on walking or running legs, or
+    backward or sideways walking; None otherwise."""
+    parts = period["parts"]
     said = _words(parts.get("trajectory"))
     legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
     if "moves" not in said or said & {"turning", "turns", "turn"}:
         return None
-    text = _words(periods[0]["text"]) | said | legs
+    text = _words(period["text"]) | said | legs
     ways = [w for w in IMPLIED_DIRECTIONS if w in said]
     if not ways and "sideways" in said:
         ways = [w for w in ("left", "right") if w in text]
@@ -254,11 +315,7 @@ def implied_path(request, periods):
         return None
     if ways[0] != "forward" and gait != "walk":
         return None
-    seconds = float(request.seconds)
-    lo, hi = DISTANCE_SPEEDS[gait]
-    if metres is not None and not lo <= metres / seconds <= hi:
-        return None if ways[0] == "forward" else _straight(ways[0], IMPLIED_SPEED * seconds)
-    return _straight(ways[0], metres if metres is not None else IMPLIED_SPEED * seconds)
+    return ways[0], gait, metres
 
 
 def _straight(way, metres):
