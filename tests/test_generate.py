@@ -336,6 +336,9 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     ("someone waves, then walks forward 5 meters", [(0, 0), (0, -5)]),
     ("a person walks backward 2 metres, then claps", [(0, 2), (0, 2)]),
     ("a woman runs forward 10 metres, then raises both hands", [(0, -10), (0, -10)]),
+    # moves back to back (a boundary rounded down once gave two points the same time)
+    ("a person walks forward 3 metres, then walks backward 2 metres", [(0, -3), (0, -1)]),
+    ("a person walks forward 3 metres, then walks forward 2 metres", [(0, -3), (0, -5)]),
     ("a person walks forward 3 metres, then turns left", None),     # where the turn goes: no
     ("a person walks forward, then waves", None),                   # no distance said
     ("a person walks forward 40 metres, then waves", None),         # no walk is that fast
@@ -915,7 +918,7 @@ def test_a_long_raise_is_lowered_after_it():
     # evaluators); the rest is the first pass's, bit for bit
     assert up[:start].max() > 0.1 and up[start + int(0.5 * m.fps):].max() < -0.3
     assert m.meta["raise_once"] == {"arms": ["left_arm"], "from_frame": start,
-                                    "then": {"left_arm": V.IDLE["left_arm"]}}
+                                    "then": {"left_arm": V.IDLE["left_arm"]}, "mirrored": []}
     rest = [j for j in range(22) if j not in PART_INDICES["left_arm"]]
     assert np.array_equal(m.rotations[:, rest], once.rotations[:, rest])
     assert np.array_equal(m.root_translation, once.root_translation)
@@ -934,9 +937,14 @@ def test_a_long_raise_is_lowered_after_it():
     # known body it swung half as wide: postprocess.mirrored_swing)
     f, g = _ahead(m, "right_wrist")[after:], _ahead(m, "left_wrist")[after:]
     assert 0.7 < np.ptp(f) / np.ptp(g) < 1.4 and np.corrcoef(f, g)[0, 1] < -0.5
+    assert m.meta["raise_once"]["mirrored"] == ["right_arm"]
+    # the other arm told to stay by the body: nothing to mirror, the network makes the swing
+    still = Request(text="a person walks forward with the left arm still and raises the right "
+                    "hand", seconds=8.0, seed=2)
+    assert generate(still)[0].meta["raise_once"]["mirrored"] == []
 
 
-def _swinging(T=120, fps=30.0, period=1.0, arm="right"):
+def _swinging(T=120, fps=30.0, period=1.0, arm="right", amplitude=0.5):
     """A standing body whose `arm` (along X in the rest pose) swings forward and back about
     its shoulder (a sinusoid about the vertical)."""
     from core.motion import Motion
@@ -944,7 +952,7 @@ def _swinging(T=120, fps=30.0, period=1.0, arm="right"):
     rots = np.tile([1.0, 0.0, 0.0, 0.0], (T, 22, 1))
     phase = 2 * np.pi * np.arange(T) / (period * fps)
     rots[:, JOINT_INDEX[f"{arm}_shoulder"]] = Q.from_axis_angle(
-        np.array([0.0, 0.0, 1.0]), 0.5 * np.sin(phase))
+        np.array([0.0, 0.0, 1.0]), amplitude * np.sin(phase))
     return Motion(fps, np.zeros((T, 3)), rots, REST_OFFSETS.copy())
 
 
@@ -967,6 +975,14 @@ def test_a_lowered_arm_swings_as_the_other_mirrored_half_a_period_later():
                        _swinging(T=200, period=1.6).rotations[76:-24, rs] * [1, 1, -1, -1])
     assert P.mirrored_swing(_swinging(), "right_arm", 60) is None
     assert P.mirrored_swing(m, "left_arm", 5) is None          # half a period before: none
+    # an arm held nearly still, or one that drifts (turns steadily), is no swing to copy
+    assert P.mirrored_swing(_swinging(amplitude=0.02), "left_arm", 60) is None
+    drift = _swinging()
+    drift.rotations[:, JOINT_INDEX["right_shoulder"]] = Q.from_axis_angle(
+        np.array([0.0, 0.0, 1.0]), np.linspace(0.0, 0.5, 120))
+    for fps in (30.0, 10.0, 2.0):
+        drift.fps = fps
+        assert P.mirrored_swing(drift, "left_arm", 30) is None
 
 
 def test_a_real_walks_left_arm_is_close_to_its_right_arm_mirrored(walk):

@@ -263,9 +263,10 @@ def implied_path(request, periods):
             return None
         (dx, dy), (x0, y0) = IMPLIED_DIRECTIONS[way], points[-1]
         for f, d in _eased(metres, (b - a) * seconds):
-            if a + f * (b - a) > times[-1] + 1e-9:
+            t = round(a + f * (b - a), 6)             # rounded before it is compared
+            if t > times[-1]:
                 points.append([round(x0 + dx * d, 4), round(y0 + dy * d, 4)])
-                times.append(round(a + f * (b - a), 6))
+                times.append(t)
         moved = True
     if not moved:
         return None

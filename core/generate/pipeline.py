@@ -59,8 +59,8 @@ EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
 EDIT_SEAM_SECONDS = 0.5
 # An arm lowered from a raise into a walk's or run's swing while the other arm swings: the
 # network makes the lowering over this long, and the swing after it is the other arm's,
-# mirrored and half its period later (postprocess.mirrored_swing). Made by the network around
-# the known body, the swing came out in phase but about half as wide as the other arm's.
+# mirrored, half a swing earlier (postprocess.mirrored_swing). Made by the network around the
+# known body, the swing came out in phase but about half as wide as the other arm's.
 LOWER_SECONDS = 1.0
 # a loop ties everything but the ground position (the root keeps its travel) and contacts
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
@@ -88,7 +88,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     periods = compose.plan(req)
     lower = compose.raising_arms(req, periods) if init is None and not _once else {}
     if lower:
-        return _raise_once(req, lower, progress, model)
+        return _raise_once(req, lower, periods, progress, model)
     implied = compose.implied_path(req, periods) if init is None else None
     if implied is not None:
         req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
@@ -153,19 +153,22 @@ def _draft_kept(mask, periods, frame_period, parts, fps_m):
     return keep
 
 
-def _raise_once(req, lower, progress, model):
+def _raise_once(req, lower, periods, progress, model):
     """A long raise (compose.raising_arms, {arm: text after it}): generated as asked, then
     the raising arms regenerated with their `lower` texts from compose.RAISE_SECONDS on
     (hanging, or swinging with the walk; the rest is the first pass's, bit for bit)."""
     bases = generate(req, _scaled(progress, 0.0, 0.5, "the raise"), model, _once=True)
     styled = dataclasses.replace(req, style=compose.style_of(req))     # the lowering's too
+    # one arm lowered into the gait's swing beside the other arm told to swing with it
     arm, text = next(iter(lower.items()))
-    swing = arm if len(lower) == 1 and text in compose.GAIT_SWINGS else None
+    other = periods[0]["parts"].get("right_arm" if arm == "left_arm" else "left_arm")
+    swing = arm if len(lower) == 1 and {text, other} <= compose.GAIT_SWINGS else None
     out = []
     for base, m, start in _second_pass(styled, bases, lower, compose.RAISE_SECONDS,
                                        "lowering the arm", progress, model, swing):
         m.meta = dict(base.meta, raise_once={"arms": list(lower), "from_frame": start,
-                                             "then": dict(lower)},
+                                             "then": dict(lower),
+                                             "mirrored": m.meta.get("mirrored", [])},
                       timing=m.meta["timing"])
         out.append(m)
     return out
@@ -195,11 +198,13 @@ def _second_pass(req, bases, texts, seconds, what, progress, model, swing=None):
     """(base, motion, first edited frame) for each first-pass variation: its parts `texts`
     regenerated as a regional edit from `seconds` to the end, with the variation's seed
     (the second half of the progress); the motion's timing is both passes'. swing: an arm
-    lowered into the gait's swing beside the other arm's (LOWER_SECONDS)."""
+    lowered into the gait's swing beside the other arm's (LOWER_SECONDS; meta "mirrored"
+    names it where its swing is the other arm's)."""
     for k, base in enumerate(bases):
         start = int(round(seconds * base.fps))
         edit_base, stop = base, base.num_frames
         after = start + int(round(LOWER_SECONDS * base.fps))
+        mirrored = None
         if swing is not None and after < base.num_frames:
             mirrored = P.mirrored_swing(base, swing, after)
             if mirrored is not None:
@@ -211,6 +216,7 @@ def _second_pass(req, bases, texts, seconds, what, progress, model, swing=None):
                        what)
         m = generate(edit, part, model)[0]
         m.meta["timing"] = {s: t + m.meta["timing"][s] for s, t in base.meta["timing"].items()}
+        m.meta["mirrored"] = [swing] if mirrored is not None else []
         yield base, m, start
 
 

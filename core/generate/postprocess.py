@@ -152,21 +152,24 @@ def paste_edit(base, gen, parts, frames):
     return out
 
 
-def mirrored_swing(motion, arm, start, shortest=0.4, longest=2.0, clear=0.3):
+def mirrored_swing(motion, arm, start, shortest=0.4, longest=2.0, clear=0.3, narrowest=0.05):
     """The motion with `arm`'s joints from frame `start` on those of the other arm mirrored
     (core.motion.mirror) half a swing earlier: the opposite swing of a walk's arms. Half a
     swing by the other arm's own phase (its wrist's forward peaks, phase 0, 1, 2 ..., linear
     between), so a cadence that changes stays opposite. None where the other arm does not swing
-    (its wrist's forward offset from the pelvis along the heading repeats with no period of
-    `shortest` to `longest` seconds whose autocorrelation reaches `clear`), or where half a
-    swing before `start` is off the clip."""
+    (its wrist's forward offset from the pelvis along the heading spans less than `narrowest`
+    m from 5th to 95th percentile after `start`, or repeats with no period of `shortest` to
+    `longest` seconds whose autocorrelation reaches `clear`), or where half a swing before
+    `start` is off the clip."""
     wrist = JOINT_INDEX[("right" if arm == "left_arm" else "left") + "_wrist"]
     pos = motion.positions()
     yaw = Q.yaw(motion.rotations[:, 0])
     ahead = np.stack([-np.sin(yaw), -np.cos(yaw)], -1)        # yaw 0 faces -Y
     f = np.sum((pos[:, wrist, :2] - pos[:, 0, :2]) * ahead, -1)
     f = f - f[start:].mean()
-    period = _period(f[start:], int(round(shortest * motion.fps)),
+    if len(f) - start < 2 or np.subtract(*np.percentile(f[start:], [95, 5])) < narrowest:
+        return None                            # an arm held still is no swing to copy
+    period = _period(f[start:], max(1, int(round(shortest * motion.fps))),
                      int(round(longest * motion.fps)), clear)
     if period is None:
         return None
@@ -205,8 +208,10 @@ def _period(f, shortest, longest, clear):
     top = r[shortest - 1:].max()
     if top < clear:
         return None
-    return int(next(k for k in lags[shortest - 1:] if r[k - 1] >= 0.8 * top
-                    and r[k - 1] >= r[k - 2] and (k == lags[-1] or r[k - 1] >= r[k])))
+    peaks = [k for k in lags[shortest - 1:] if r[k - 1] >= 0.8 * top
+             and (k == shortest or r[k - 1] >= r[k - 2]) and (k == lags[-1] or r[k - 1] >= r[k])]
+    # a drift, not a swing, correlates most at the shortest lag and falls from there on
+    return int(peaks[0]) if peaks and peaks[0] > shortest else None
 
 
 def follow_path(motion, positions, headings=None):
