@@ -369,6 +369,24 @@ def test_a_said_distance_in_one_of_several_periods_is_walked_there(text, ends):
     m = gen(text=text, seconds=8.0)[0]
     assert m.meta["implied_path"] == path
     assert M.control_metrics(m, path)["avg_err_m"] < 1e-9
+    # the path says the length; the periods' texts no longer do (said beside another period,
+    # it bent the walk forward)
+    said = [p["text"] for p in m.meta["periods"]] + [
+        t for p in m.meta["periods"] for t in p["parts"].values() if t]
+    assert all(compose.said_distance(t) is None for t in said)
+
+
+@pytest.mark.parametrize("text, bare", [
+    ("walks forward 4 metres", "walks forward"), ("jogs forward 8 m", "jogs forward"),
+    ("walks 10 feet forward", "walks forward"), ("walks forward half a metre", "walks forward"),
+    ("moves forward about 3 metres", "moves forward"),
+    ("walks forward 3m, then", "walks forward, then"),
+    ("walks forward a hundred metres.", "walks forward."),
+    ("walks forward holding a 2 m pole", "walks forward holding a 2 m pole"),     # a size
+    ("walks forward", "walks forward")])
+def test_a_said_distance_is_left_out_as_typed(text, bare):
+    from core.generate import compose
+    assert compose.without_distance(text) == bare
 
 
 @pytest.mark.parametrize("text, metres", [

@@ -325,6 +325,44 @@ def _straight(way, metres):
             "facing": 0.0}
 
 
+def unsaid_distances(periods):
+    """The periods with the said distance left out of the texts of those that move (their
+    path now says it): walking periods that name a length beside another period leaned
+    forward 20 deg and more (the same path without the words: as the data's walks; the data's
+    "A, then B" samples never say a length; BENCHMARKS.md)."""
+    out = []
+    for p in periods:
+        if p["parts"].get("trajectory") == V.IDLE["trajectory"]:
+            out.append(p)
+            continue
+        parts = {k: without_distance(t) if t else t for k, t in p["parts"].items()}
+        out.append(dict(p, text=without_distance(p["text"]) if p["text"] else p["text"],
+                        parts=parts))
+    return out
+
+
+def without_distance(text):
+    """The text without its first said distance (said_distance's), with the words that make
+    it one ("about", "half a", "a hundred"): "walks forward about 3 metres" -> "walks forward"."""
+    words = re.sub(r"(\d)([a-zA-Z])", r"\1 \2", text).split()
+    bare = [re.sub(r"[^a-z0-9.]", "", w.lower()).rstrip(".") for w in words]
+    for k in range(len(words) - 1):
+        unit, number = bare[k + 1], bare[k]
+        if unit not in V.DISTANCE_UNITS or V.sized(bare, k, k + 1):
+            continue
+        if number not in V.NUMBERS and not re.fullmatch(r"\d+(\.\d+)?", number):
+            continue
+        start = k - 1 if k > 0 and f"{bare[k - 1]} {number}" in V.NUMBERS else k
+        if start > 0 and bare[start - 1] in V.APPROXIMATE_WORDS:
+            start -= 1
+        tail = re.sub(r"^[^,.;:!?]*", "", words[k + 1])         # the unit's punctuation
+        kept = words[:start] + words[k + 2:]
+        if start > 0 and tail:
+            kept[start - 1] += tail
+        return " ".join(kept)
+    return text
+
+
 def said_distance(text):
     """Metres a part text says ("moves forward about 3 metres", "10 feet", "3m", "three
     metres"), or None: the first number said with a unit of length that is not a thing's size

@@ -92,6 +92,8 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     implied = compose.implied_path(req, periods) if init is None else None
     if implied is not None:
         req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
+        if len(periods) > 1:                 # the path says the distance
+            periods = compose.unsaid_distances(periods)
     vec, null = compose.encode_periods(periods, model.slots)
     frame_period = compose.frame_periods(periods, L)
     t1 = time.perf_counter()
