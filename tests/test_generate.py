@@ -521,6 +521,19 @@ def test_loop_continues_into_the_first_frame():
     assert deg < 1.0 and dz < 1e-3
 
 
+@pytest.mark.parametrize("frames", [(0, 60), (0, 30), (30, 120), (20, 90)])
+def test_an_edited_loop_still_loops(frames):
+    """A loop edited from its first frame (the base's last frame must run into the edit): it
+    looped 25-111 deg off, the edit's kept draft and the loop's tie taking the first frame."""
+    base = gen(text="a person walks forward", seconds=4.0, loop=True)[0]
+    edit = {"base": base, "parts": ["left_arm"], "frames": frames}
+    for seed in (0, 1):
+        m = gen(text="waves the left hand", seed=seed, loop=True, edit=edit)[0]
+        e = M.edit_metrics(base, m, ["left_arm"], frames)
+        assert P.loop_error(m)[0] < 0.5 and e["outside_deg"] == 0.0 and e["outside_mm"] == 0.0
+        assert e["inside_deg"] > 10.0
+
+
 def test_long_motion_has_no_seam_between_windows():
     m = gen(text="a person walks forward, then runs forward", seconds=24.0)[0]
     assert m.num_frames == 720

@@ -115,7 +115,8 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
         take[:, R.ROOT.start:R.HEADING.stop] = False
         x_init = np.where(take[None], draft, known[None])
         strength, span = EDIT_DRAFT_STRENGTH, (0.35, 0.95)
-        keep = ~mask & _draft_kept(mask, periods, frame_period, req.edit["parts"], fps_m)
+        keep = ~mask & _draft_kept(mask, periods, frame_period, req.edit["parts"], fps_m,
+                                   req.loop)
         known = np.where(keep[None], draft, known[None])
         mask = np.repeat((mask | keep)[None], len(seeds), 0)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
@@ -137,10 +138,11 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     return out
 
 
-def _draft_kept(mask, periods, frame_period, parts, fps_m):
+def _draft_kept(mask, periods, frame_period, parts, fps_m, loop=False):
     """(L, F) bool: the channels of each part of EDIT_KEEP_PARTS among `parts` on the edited
     frames of the periods where it acts on its own (not compose.follows_body), at least
-    EDIT_SEAM_SECONDS from either end of each such run of frames that lies inside the motion."""
+    EDIT_SEAM_SECONDS from either end of each such run of frames that lies inside the motion
+    (or at its start or end, in a loop: they meet there)."""
     L = mask.shape[0]
     seam = int(round(EDIT_SEAM_SECONDS * fps_m))
     keep = np.zeros_like(mask)
@@ -150,7 +152,7 @@ def _draft_kept(mask, periods, frame_period, parts, fps_m):
         ch = R.part_mask([p])
         acts = np.array([not compose.follows_body(p, per["parts"].get(p)) for per in periods])
         for a, b in contact_runs(acts[frame_period] & (~mask[:, ch]).any(1), shortest=1):
-            lo, hi = a + (seam if a > 0 else 0), b - (seam if b < L else 0)
+            lo, hi = a + (seam if a > 0 or loop else 0), b - (seam if b < L or loop else 0)
             keep[lo:max(lo, hi), ch] = True
     return keep
 
@@ -334,12 +336,13 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         tie = None
         if req.loop and b == L:             # the last pose is the first (then close_loop)
             if a == 0:
-                tie = (0, b - a - 1, LOOP_CHANNELS)
+                tie = _loop_tie(kn, mk)
             else:
                 first = np.stack([R.reframe(x[k, :1], o, y)[0] for k, (o, y) in
                                   enumerate(frames)])
-                kn[:, -1, LOOP_CHANNELS] = first[:, LOOP_CHANNELS]
-                mk[:, -1, LOOP_CHANNELS] = True
+                free = LOOP_CHANNELS[~mk[0, -1, LOOP_CHANNELS]]     # an edit's base holds the rest
+                kn[:, -1, free] = first[:, free]
+                mk[:, -1, free] = True
         init = None
         if x_init is not None:
             init = np.stack([R.reframe(x_init[k, a:b], o, y) for k, (o, y) in enumerate(frames)])
@@ -350,6 +353,22 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
+
+
+def _loop_tie(kn, mk):
+    """The sampler's loop tie for one window (K, L, F) that is the whole motion: the last
+    frame known to equal the first on the LOOP_CHANNELS neither end holds; where one end is
+    known (an edit's base outside the edit, a keyframe) the other is given the value one frame
+    on from it, so the loop's seam continues the known end."""
+    first, last = mk[0, 0, LOOP_CHANNELS], mk[0, -1, LOOP_CHANNELS]
+    for src, step, dst, ch in ((-1, -2, 0, LOOP_CHANNELS[last & ~first]),
+                               (0, 1, -1, LOOP_CHANNELS[first & ~last])):
+        # one frame on from the known end (its own step continued) where that step is known
+        on = mk[0, step, ch]
+        kn[:, dst, ch] = kn[:, src, ch] + on * (kn[:, src, ch] - kn[:, step, ch])
+        mk[:, dst, ch] = True
+    free = LOOP_CHANNELS[~first & ~last]
+    return (0, kn.shape[1] - 1, free) if len(free) else None
 
 
 def _unguided(req):
@@ -412,6 +431,8 @@ def _finish(x, req, n_out, fps_m, origin, yaw, path, model_smooth=None):
         out = P.hit_keyframes(out, req.keyframes["motion"], req.keyframes["frames"])
     if base is not None:
         out = P.paste_edit(base, out, req.edit["parts"], req.edit["frames"])
+        if req.loop:                 # the loop's seam is the base's last frame into the edit
+            out = P.loop_into_edit(out, req.edit["parts"], req.edit["frames"])
     return out
 
 

@@ -274,6 +274,25 @@ def close_loop(motion):
     return out
 
 
+def loop_into_edit(motion, parts, frames):
+    """A loop edited from its first frame (frames [0, stop), stop before the end): the edited
+    parts' joints turned so that the first frame continues the last (the base's), the turn
+    fading out over the edit's first BLEND_SECONDS; nothing outside the edit changes."""
+    start, stop = frames
+    T = motion.num_frames
+    if start > 0 or stop >= T or T < 3:
+        return motion
+    out = motion.copy()
+    n = max(1, min(stop, int(round(BLEND_SECONDS * motion.fps))))
+    w = 1.0 - np.arange(n) / n
+    joints = [j for p in parts for j in PART_INDICES[p] if j != 0]
+    rot = out.rotations
+    turn = Q.mul(Q.conj(rot[0, joints]), _continuation(rot[:, joints]))
+    ident = np.broadcast_to(np.array([1.0, 0, 0, 0]), turn.shape)
+    rot[:n, joints] = Q.mul(rot[:n, joints], Q.slerp(ident[None], turn[None], w[:, None]))
+    return out
+
+
 def loop_error(motion):
     """(largest joint angle in degrees, root height error in m) between the first frame and
     the continuation of the last one: 0 for a perfect loop."""
