@@ -20,11 +20,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
 from core import metrics as M  # noqa: E402
-from core import quat as Q  # noqa: E402
 from core.bench_timeline import _periods_frames  # noqa: E402
 from core.dataset import TRAIN_FPS, load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
-from core.generate import Request, compose, generate  # noqa: E402
+from core.generate import Request, compose, generate, postprocess  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 from core.skeleton import JOINT_INDEX  # noqa: E402
@@ -53,10 +52,10 @@ SECONDS = 8.0
 
 def lean(m, frames):
     """Mean degrees the head is ahead of the pelvis along the heading over `frames`."""
-    p, yaw = m.positions(), Q.yaw(m.rotations[frames, 0])
-    h = p[frames, JOINT_INDEX["head"]] - p[frames, 0]
-    ahead = -np.sin(yaw) * h[:, 0] - np.cos(yaw) * h[:, 1]
-    return float(np.degrees(np.arctan2(ahead, h[:, 2])).mean())
+    p = m.positions()
+    ahead = postprocess.ahead_of_pelvis(m, "head", p)[frames]
+    up = p[frames, JOINT_INDEX["head"], 2] - p[frames, 0, 2]
+    return float(np.degrees(np.arctan2(ahead, up)).mean())
 
 
 def score(ev, model, requests, seeds):

@@ -67,20 +67,12 @@ SWING_FROM = 3.5                     # seconds: after the lowering
 ARM = list(PART_INDICES["left_arm"])
 
 
-def forward_offset(m, side):
-    """(T,) the wrist's offset from the pelvis along the body's heading (yaw 0 faces -Y)."""
-    pos = m.positions()
-    yaw = Q.yaw(m.rotations[:, 0])
-    ahead = np.stack([-np.sin(yaw), -np.cos(yaw)], -1)
-    return np.sum((pos[:, JOINT_INDEX[f"{side}_wrist"], :2] - pos[:, 0, :2]) * ahead, -1)
-
-
 def swing(m, side):
     """(ratio of the side's wrist's forward range to the other's, correlation) after
     SWING_FROM seconds."""
     other = "right" if side == "left" else "left"
     a = int(SWING_FROM * m.fps)
-    f, g = forward_offset(m, side)[a:], forward_offset(m, other)[a:]
+    f, g = (postprocess.ahead_of_pelvis(m, f"{s}_wrist")[a:] for s in (side, other))
     width = lambda v: np.percentile(v, 95) - np.percentile(v, 5)  # noqa: E731
     return width(f) / width(g), float(np.corrcoef(f, g)[0, 1])
 

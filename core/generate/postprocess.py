@@ -161,11 +161,7 @@ def mirrored_swing(motion, arm, start, shortest=0.4, longest=2.0, clear=0.3, nar
     m from 5th to 95th percentile after `start`, or repeats with no period of `shortest` to
     `longest` seconds whose autocorrelation reaches `clear`), or where half a swing before
     `start` is off the clip."""
-    wrist = JOINT_INDEX[("right" if arm == "left_arm" else "left") + "_wrist"]
-    pos = motion.positions()
-    yaw = Q.yaw(motion.rotations[:, 0])
-    ahead = np.stack([-np.sin(yaw), -np.cos(yaw)], -1)        # yaw 0 faces -Y
-    f = np.sum((pos[:, wrist, :2] - pos[:, 0, :2]) * ahead, -1)
+    f = ahead_of_pelvis(motion, ("right" if arm == "left_arm" else "left") + "_wrist")
     f = f - f[start:].mean()
     if len(f) - start < 2 or np.subtract(*np.percentile(f[start:], [95, 5])) < narrowest:
         return None                            # an arm held still is no swing to copy
@@ -195,6 +191,14 @@ def mirrored_swing(motion, arm, start, shortest=0.4, longest=2.0, clear=0.3, nar
             out.rotations[start:, j] = Q.slerp(flipped.rotations[i0, j],
                                                flipped.rotations[i1, j], frac)
     return out
+
+
+def ahead_of_pelvis(motion, joint, positions=None):
+    """(T,) metres a joint is ahead of the pelvis along the body's heading (yaw 0 faces -Y)."""
+    pos = motion.positions() if positions is None else positions
+    yaw = Q.yaw(motion.rotations[:, 0])
+    d = pos[:, JOINT_INDEX[joint], :2] - pos[:, 0, :2]
+    return -np.sin(yaw) * d[:, 0] - np.cos(yaw) * d[:, 1]
 
 
 def _period(f, shortest, longest, clear):
