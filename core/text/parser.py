@@ -295,6 +295,13 @@ def _find_actions(seg):
                 seg.actions.append(a)
                 for j in range(max(i, 0), end):
                     blocked[j] = True
+    for i, lemma in enumerate(lemmas):
+        j = i + 1
+        while lemma == "look" and j < len(toks) and words[j] in V.DEGREE_WORDS:
+            j += 1
+        if lemma == "look" and j < len(toks) and toks[j].style:
+            for k in range(i, j):   # "looks tired", "looking like an old man": how it looks
+                toks[k].style = blocked[k] = True
     i = 0
     while i < len(toks):
         if blocked[i]:

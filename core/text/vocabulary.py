@@ -606,6 +606,9 @@ DISTANCE_UNITS = {"metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0, "m":
                   "kilometre": 1000.0, "kilometer": 1000.0, "km": 1000.0, "feet": 0.3048,
                   "foot": 0.3048, "ft": 0.3048, "yard": 0.9144, "yards": 0.9144}
 STEP_NOUNS = ("step", "steps", "pace", "paces")
+# "looks very tired": words between a linking "look" and the style it says
+DEGREE_WORDS = {"very", "so", "quite", "rather", "really", "pretty", "somewhat", "extremely",
+                "a", "bit", "little", "kind", "sort", "of", "slightly", "truly", "fairly"}
 FEW_WORDS = ("few", "several")          # "walks a few steps": an amount, not a second action
 COUNT_WORDS = {1: "once", 2: "twice", 3: "three times", 4: "four times", 5: "five times"}
 APPROXIMATE_WORDS = {"about", "around", "roughly", "approximately", "nearly", "almost", "some",
