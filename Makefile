@@ -7,7 +7,7 @@ DATA ?= ../shared/datasets/bandai-namco-research-motion
 CACHE ?= $(HOME)/.cache/text2motion
 BIN := $(VENV)/bin/python
 
-.PHONY: setup setup-train test demo extension dataset evaluators train bench clean browser
+.PHONY: setup setup-train test demo extension dataset evaluators train memory bench clean browser
 
 setup: $(VENV)/.stamp $(VENV50)/.stamp
 
@@ -54,12 +54,17 @@ evaluators: setup-train dataset
 # terminal; rerun to resume from its checkpoint (in $(CACHE)/generator, outside the repository).
 train: setup-train dataset
 	$(VENVTRAIN)/bin/python -m models.training.generator --cache $(CACHE)
+	$(MAKE) memory
+
+# The generator's motion bank (models/generator/memory.npz, core.generate.memory): seconds.
+memory: setup dataset
+	$(BIN) -m models.training.memory --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
-# its draft preset of 4 steps, the retrieval-initialised variant, 10 steps, and two ablations of the
-# sampling: guidance on the pure-noise step, the network's own ground path); writes
-# BENCHMARKS.md + JSON.
-GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps10 \
+# its draft preset of 4 steps, the retrieval-initialised variant, 10 steps, and three ablations:
+# no start from the motion bank, guidance on the pure-noise step, the network's own ground
+# path); writes BENCHMARKS.md + JSON.
+GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps10 diffusion_no_memory \
 	diffusion_guided_from_start diffusion_network_path
 bench: dataset
 	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))

@@ -38,7 +38,8 @@ def write_json(path, data, indent=1):
     write_text(path, json.dumps(data, indent=indent, default=float) + "\n")
 
 
-def write_npz(path, **arrays):
-    """np.savez to `path` exactly (no ".npz" appended), atomically."""
+def write_npz(path, compressed=False, **arrays):
+    """np.savez (np.savez_compressed) to `path` exactly (no ".npz" appended), atomically."""
     import numpy as np
-    write_atomic(path, lambda f: np.savez(f, **arrays))
+    save = np.savez_compressed if compressed else np.savez
+    write_atomic(path, lambda f: save(f, **arrays))

@@ -585,6 +585,7 @@ def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monke
     real_run = Model.run
     monkeypatch.setattr(Model, "run", lambda self, feeds: (rows.append(len(feeds["x_t"])),
                                                            real_run(self, feeds))[1])
+    monkeypatch.setattr(pipeline, "_memory_starts", lambda *a: None)     # from pure noise
     generate(Request(text="a person walks forward", seconds=2.0, variations=2, steps=10),
              model=model)
     assert rows == [2] + [4] * 9              # step 1 of 10 at t = 999: conditional rows only

@@ -39,7 +39,8 @@ def test_one_zip_per_platform_within_budget(extension_zips):
         names = zipfile.ZipFile(path).namelist()
         wheels = [n for n in names if n.endswith(".whl")]
         assert len(wheels) == 2 and all(PLATFORM_TAGS[platform] in w for w in wheels), wheels
-        for model in ("models/generator/generator.onnx", "models/text_encoder/model.onnx",
+        for model in ("models/generator/generator.onnx", "models/generator/memory.npz",
+                      "models/text_encoder/model.onnx",
                       "models/text_encoder/tokenizer.json"):
             assert model in names, f"{platform}: {model} missing"
         assert not [n for n in names if n.startswith(("models/evaluators", "models/training"))]

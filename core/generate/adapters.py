@@ -8,6 +8,8 @@
     diffusion_guided_from_start, diffusion_network_path
                          ablations of this session's sampling: guidance on the pure-noise step
                          too; the network's own ground path (no postprocess.root_from_feet)
+    diffusion_no_memory  every request from pure noise: no start from the motion bank
+                         (core.generate.memory)
     diffusion_unguided_start_always
                          the pure-noise step unguided for paths, edits and keyframes too
                          (tools/suite_seeds.py; not a bench row)
@@ -94,6 +96,11 @@ def diffusion_network_path(task, seed=0):
         return _run(task, seed)
 
 
+def diffusion_no_memory(task, seed=0):
+    with _setting(pipeline, "_memory_starts", lambda *a: None):
+        return _run(task, seed)
+
+
 def diffusion_unguided_start_always(task, seed=0):
     with _setting(pipeline, "_unguided", lambda req: pipeline.UNGUIDED_STEPS):
         return _run(task, seed)
@@ -101,6 +108,7 @@ def diffusion_unguided_start_always(task, seed=0):
 
 diffusion_guided_from_start.name = "generator, guided from the first step (ablation)"
 diffusion_network_path.name = "generator, network's own ground path (ablation)"
+diffusion_no_memory.name = "generator, always from noise (no motion bank; ablation)"
 diffusion_unguided_start_always.name = "generator, pure-noise step unguided everywhere"
 
 

@@ -21,7 +21,7 @@ from .. import quat as Q
 from ..footpin import contact_runs
 from ..motion import Motion, resample
 from ..trajectory import parse_trajectory, sample_path
-from . import compose, postprocess as P
+from . import compose, memory, postprocess as P
 from . import representation as R
 from .request import Request
 from .sampler import Cancelled, get_model
@@ -100,12 +100,13 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
 
     known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out)
     seeds = [req.seed + k for k in range(req.variations)]
+    starts = _memory_starts(req, periods, seeds, model) if init is None else None
+    if starts is not None:
+        strength = memory.STRENGTH
     x_init, span = None, (0.05, 0.95)
-    if init is not None:
-        im = _interp_motion(init, np.minimum(np.arange(L) * init.fps / fps_m,
-                                             init.num_frames - 1))
-        x_init, _ = R.motion_to_features(im)
-        x_init = np.repeat(R.unframe(x_init, origin, yaw)[None], len(seeds), 0)
+    if init is not None or starts is not None:
+        x_init = np.stack([_init_features(m, L, fps_m, origin, yaw)
+                           for m in (starts or [init] * len(seeds))])
     elif req.edit is not None and EDIT_DRAFT_STRENGTH < 1.0:
         draft = _sample_windows(model, req, known, np.zeros_like(mask), vec, null,
                                 frame_period, seeds, progress, span=(0.05, 0.35),
@@ -130,12 +131,36 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
         m.meta = _meta(req, periods, seed, model)
         if implied is not None:
             m.meta["implied_path"] = implied
+        if starts is not None:
+            m.meta["memory"] = starts[k].meta["memory"]
         out.append(m)
     t3 = time.perf_counter()
     for m in out:
         m.meta["timing"] = {"text": t1 - t0, "sample": t2 - t1, "post": t3 - t2}
     _report(progress, 1.0, "done")
     return out
+
+
+def _memory_starts(req, periods, seeds, model):
+    """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
+    for a one-period request with no path, edit, keyframes or loop that one clip answers;
+    else None. (A loop started from a clip, which does not loop, jumped at the seam: 2.8x
+    the acceleration there, against 1.4x from noise.)"""
+    if (req.trajectory is not None or req.edit is not None or req.keyframes or req.loop
+            or len(periods) != 1):
+        return None
+    bank = memory.of(model)
+    if bank is None:
+        return None
+    said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
+    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, req.seconds, said)
+
+
+def _init_features(m, L, fps_m, origin, yaw):
+    """(L, F) features of a Motion to start from, at the model's rate, in the request's
+    ground frame."""
+    im = _interp_motion(m, np.minimum(np.arange(L) * m.fps / fps_m, m.num_frames - 1))
+    return R.unframe(R.motion_to_features(im)[0], origin, yaw)
 
 
 def _draft_kept(mask, periods, frame_period, parts, fps_m, loop=False):
