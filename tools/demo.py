@@ -16,6 +16,8 @@ in), a contact sheet PNG and a .blend in --out/NAME/; --out/index.html (the gall
     tired       "a tired man walks forward slowly", the legs told apart from the arms
     parts-only  part texts and no sentence: the legs walk forward, the left arm waves
     mixed-arms  the same, and the right arm raises (no clip has it: the right arm afterwards)
+    from-data   "an old man walks forward": one clip of the data answers it, so it starts
+                from a clip of the motion bank (core.generate.memory), noised part way
 A second run skips what is done (--force redoes). Exit status as the batch's.
 """
 import argparse
@@ -46,6 +48,7 @@ JOBS = [
     {"name": "mixed-arms", "prompt": "", "seconds": 6,
      "parts": {"left_leg": "walks forward", "right_leg": "walks forward",
                "left_arm": "waves the left hand", "right_arm": "raises the right hand"}},
+    {"name": "from-data", "prompt": "an old man walks forward", "seconds": 6},
 ]
 
 
