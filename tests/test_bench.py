@@ -35,7 +35,8 @@ def test_loop_to_length_continues_the_path():
     looped = retrieval.loop_to_length(m, 25)
     assert looped.num_frames == 25
     assert np.allclose(looped.rotations[10:20], m.rotations)
-    assert np.isclose(looped.root_translation[10, 1], m.root_translation[0, 1] - 0.9)
+    # one step on at each seam, not standing still there
+    assert np.allclose(np.diff(looped.root_translation[:, 1]), -0.1)
     assert retrieval.loop_to_length(m, 4).num_frames == 4
 
 

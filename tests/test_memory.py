@@ -9,7 +9,7 @@ from conftest import DATA
 from core import quat as Q
 from core.dataset import assign_splits, discover
 from core.errors import MotionError
-from core.generate import Request, generate, memory, pipeline
+from core.generate import Request, adapters, generate, memory, pipeline
 from core.generate.sampler import MODEL_DIR, Model, get_model
 from core.motion import Motion
 from core.skeleton import NUM_JOINTS, REST_OFFSETS
@@ -27,11 +27,12 @@ def started(text, **kw):
     return [m.meta.get("memory") for m in generate(Request(text=text, **kw))]
 
 
-@pytest.mark.parametrize("text", [
-    "a person walks forward", "a tired man walks forward", "someone strolls ahead happily",
-    "a person bows happily", "a woman waves both hands", "a person runs forward"])
-def test_what_one_clip_of_the_data_answers_starts_from_one(text):
-    got = started(text, seconds=2.0)[0]
+@pytest.mark.parametrize("text,seconds", [
+    ("a person walks forward", 12.0), ("a tired man walks forward", 2.0),
+    ("someone strolls ahead happily", 3.0), ("a person bows happily", 4.0),
+    ("a woman waves both hands", 6.0), ("a person runs forward", 6.0)])
+def test_what_one_clip_of_the_data_answers_starts_from_one(text, seconds):
+    got = started(text, seconds=seconds)[0]
     assert got is not None, text
     assert isinstance(got["file"], str) and isinstance(got["mirrored"], bool)
 
@@ -58,6 +59,37 @@ def test_paths_edits_keyframes_and_loops_start_from_noise():
     keys = generate(Request(text=walk, seconds=3.0,
                             keyframes={"motion": base.slice(0, 2), "frames": [0, 80]}))
     assert keys[0].meta.get("memory") is None
+
+
+def test_a_turn_is_never_looped_and_a_long_clip_never_cut_to_its_lead_in(bank):
+    turn = decompose("a person walks forward turning left")["periods"][0]["parts"]
+    kind = bank.kind(turn, None)
+    assert kind and all(memory._turn(bank.clips[i][1]) > 45 for i in kind)
+    longest = max(memory._duration(bank.clips[i][1]) for i in kind)
+    assert bank.starts(turn, None, [0], longest + 0.5) is None          # would zigzag
+    kick = decompose("a person kicks with the right leg")["periods"][0]["parts"]
+    kind = bank.kind(kick, None)
+    assert kind
+    shortest = min(memory._duration(bank.clips[i][1]) for i in kind)
+    assert bank.starts(kick, None, [0], shortest / 2) is None           # the lead-in alone
+    assert bank.starts(kick, None, [0], shortest) is not None
+
+
+def test_a_looped_walk_keeps_walking_through_the_seam(bank):
+    walk = decompose("a person walks forward")["periods"][0]["parts"]
+    (m,) = bank.starts(walk, None, [0], 30.0)
+    clip = next(c for lb, c in bank.clips if lb["file"] == m.meta["memory"]["file"]
+                and lb["mirrored"] == m.meta["memory"]["mirrored"])
+    step = np.linalg.norm(np.diff(m.root_translation[:, :2], axis=0), axis=-1)
+    seam = clip.num_frames - 1                       # the step from its last frame to a repeat
+    assert step[seam] > 0.5 * np.median(step)
+
+
+def test_a_style_given_in_other_words_finds_its_clips(bank):
+    walk = decompose("a person walks forward")["periods"][0]["parts"]
+    for word in ("cheerful", "Happy", "happily"):
+        got = {bank.clips[i][0]["style"] for i in bank.kind(walk, word)}
+        assert got == {"happy"}, word
 
 
 def test_a_clip_is_looped_only_where_it_travels(bank):
@@ -94,25 +126,86 @@ def test_the_bank_holds_training_clips_only(bank):
         sorted(f for f in files if by_file[f] != "train")
 
 
-def test_pack_and_load_round_trip_within_storage_precision(tmp_path):
-    rng = np.random.default_rng(0)
-    n = 41                                               # 2 s at 20 fps
-    rots = Q.normalize(rng.normal(size=(n, NUM_JOINTS, 4)))
+def _angle(a, b):
+    return np.degrees(2 * np.arccos(np.clip(np.abs(np.sum(a * b, -1)), 0, 1)))
+
+
+def _clip(n, seed, content):
+    rng = np.random.default_rng(seed)
+    rots = Q.normalize(np.cumsum(0.1 * rng.normal(size=(n, NUM_JOINTS, 4)), 0) + [1, 0, 0, 0])
     root = np.c_[np.linspace(3, 5, n), np.linspace(-1, 2, n), np.full(n, 0.9)]
-    m = Motion(20.0, root, rots, REST_OFFSETS.copy())
-    labels = {"dataset": "d", "content": "walk", "style": "normal", "file": "d_walk_normal_001"}
-    np.savez(tmp_path / "bank.npz", **memory.pack([(labels, m)]))
+    labels = {"dataset": "d", "content": content, "style": "normal",
+              "file": f"d_{content}_normal_{seed:03d}"}
+    return labels, Motion(20.0, root, rots, REST_OFFSETS.copy())
+
+
+def test_pack_and_load_round_trip_within_storage_precision(tmp_path):
+    clips = [_clip(41, 1, "walk"), _clip(17, 2, "raise-up-left-hand")]  # 2 s and 0.8 s
+    np.savez(tmp_path / "bank.npz", **memory.pack(clips))
     b = memory.Memory(tmp_path / "bank.npz")
-    (lb, got), (mlb, mirrored) = b.clips
-    assert lb["file"] == labels["file"] and not lb["mirrored"] and mlb["mirrored"]
-    assert got.fps == memory.FPS and got.num_frames == 21
-    want = m.rotations[::2]
-    angle = np.degrees(2 * np.arccos(np.clip(np.abs(np.sum(got.rotations * want, -1)), 0, 1)))
-    assert angle.max() < 1.5
-    np.testing.assert_allclose(got.root_translation, root[::2] - [3, -1, 0], atol=6e-4)
+    assert len(b.clips) == 4
+    for k, (labels, m) in enumerate(clips):
+        (lb, got), (mlb, mirrored) = b.clips[2 * k], b.clips[2 * k + 1]
+        assert lb["file"] == labels["file"] and not lb["mirrored"] and mlb["mirrored"]
+        assert mlb["content"] == ("walk", "raise-up-right-hand")[k]
+        assert got.fps == memory.FPS and got.num_frames == (m.num_frames + 1) // 2
+        want = m.slice(0, m.num_frames)
+        want.rotations, want.root_translation = m.rotations[::2], m.root_translation[::2]
+        want.root_translation = want.root_translation - [3, -1, 0]
+        assert _angle(got.rotations, want.rotations).max() < 1.5
+        np.testing.assert_allclose(got.root_translation, want.root_translation, atol=6e-4)
+        back = want.mirrored()
+        assert _angle(mirrored.rotations, back.rotations).max() < 1.5
+        np.testing.assert_allclose(mirrored.root_translation, back.root_translation, atol=6e-4)
 
 
-def test_a_corrupt_bank_names_its_file_and_a_missing_one_means_noise(tmp_path):
+def test_a_bank_clip_is_its_file_retargeted(bank, data_dir):
+    from core.dataset import TRAIN_FPS
+    from core.retarget import retarget_bvh
+    lb, got = next(c for c in bank.clips if c[0]["file"] == "dataset-2_walk_normal_015"
+                   and not c[0]["mirrored"])
+    path = next(data_dir.glob(f"*/data/{lb['file']}.bvh.xz"))
+    want = retarget_bvh(path, fps=TRAIN_FPS)
+    idx = np.round(np.arange(got.num_frames) * TRAIN_FPS / got.fps).astype(int)
+    assert _angle(got.rotations, want.rotations[idx]).max() < 1.5
+    root = want.root_translation[idx] - np.r_[want.root_translation[0, :2], 0.0]
+    np.testing.assert_allclose(got.root_translation, root, atol=2e-3)
+
+
+def _damaged(good, how):
+    """The shipped bank's bytes damaged one way."""
+    if how == "empty":
+        return b""
+    if how == "cut":
+        return good[:len(good) // 2]
+    if how == "flipped":
+        mid = len(good) // 2
+        return good[:mid] + bytes(255 - b for b in good[mid:mid + 64]) + good[mid + 64:]
+    with np.load(MODEL_DIR / memory.MEMORY_FILE) as z:
+        arrays = dict(z)
+    if how == "lengths":
+        arrays["lengths"] = arrays["lengths"] + 1
+    elif how == "labels":
+        arrays["labels"] = np.array('["a", "b"]')
+    elif how == "offsets":
+        arrays["offsets"] = arrays["offsets"][:, :5]
+    import io
+    out = io.BytesIO()
+    np.savez(out, **arrays)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("how", ["not a bank", "empty", "cut", "flipped", "lengths", "labels",
+                                 "offsets"])
+def test_a_damaged_bank_names_its_file(tmp_path, how):
+    good = (MODEL_DIR / memory.MEMORY_FILE).read_bytes()
+    path = tmp_path / memory.MEMORY_FILE
+    path.write_bytes(b"not a bank" if how == "not a bank" else _damaged(good, how))
+    with pytest.raises(MotionError, match=r"memory\.npz: corrupt motion bank.*make memory"):
+        memory.Memory(path)
+
+
+def test_a_corrupt_bank_stops_generation_and_a_missing_one_means_noise(tmp_path):
     folder = tmp_path / "gen"
     shutil.copytree(MODEL_DIR, folder)
     (folder / memory.MEMORY_FILE).write_bytes(b"not a bank")
@@ -124,9 +217,10 @@ def test_a_corrupt_bank_names_its_file_and_a_missing_one_means_noise(tmp_path):
     assert m.meta.get("memory") is None
 
 
-def test_the_bench_ablation_never_starts_from_the_bank(monkeypatch):
-    monkeypatch.setattr(pipeline, "_memory_starts", lambda *a: None)
-    assert started("a person walks forward", seconds=2.0) == [None]
+def test_the_bench_ablation_never_starts_from_the_bank():
+    task = {"text": "a person walks forward", "seconds": 2.0}
+    assert adapters.diffusion(task).meta["memory"] is not None
+    assert adapters.diffusion_no_memory(task).meta.get("memory") is None
 
 
 def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):

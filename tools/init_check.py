@@ -2,20 +2,20 @@
 training clip picked by the caption's labels (an oracle) or by what the text says (its
 decomposed part texts and style), against the network from noise.
 
-    .venv/bin/python tools/init_check.py [--strengths 0.6] [--min-match 0.9] [--cache DIR]
+    .venv/bin/python tools/init_check.py [--strengths 0.6] [--cache DIR]
 
 For each of the bench's 310 held-out captions (core.bench.caption_tasks) a training clip is
 drawn (seeded per caption) from one of two pools:
 - oracle: the clips of the held-out clip's own content and style labels, which a user's text
   may not say ("raises the left hand" for a feminine clip);
-- said: the clips whose labels' seven part texts (core.text.captions.label_parts) each match the
-  caption's decomposed part text (text-encoder cosine >= --min-match; one period only) and whose
-  style is the style the text says ("normal" when it says none). Captions with no such clip
+- said: the clips of the kind that answers the caption's decomposed part texts and style, by
+  the product's own rule (core.generate.memory.Index.kind, one period only) but over the whole
+  training split instead of the shipped bank's 2 clips a kind. Captions with no such clip
   are generated from noise.
-Rows: the drawn clips themselves, then each pool's clips SDEdited at each strength with the
-caption's text (core.generate.pipeline.generate(init=...)), and the network from noise; FID
-against the val split as `make bench` computes it, over all 310 and over the captions the
-"said" pool covers.
+Rows: the network from noise, the product as shipped (starting from its bank where it
+applies), the drawn clips themselves, then each pool's clips SDEdited at each strength with
+the caption's text (core.generate.pipeline.generate(init=...)); FID against the val split as
+`make bench` computes it, over all 310 and over the captions the "said" pool covers.
 """
 import argparse
 import sys
@@ -30,47 +30,17 @@ from core import metrics as M  # noqa: E402
 from core.dataset import load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
+from core.generate import memory, pipeline  # noqa: E402
 from core.generate.pipeline import generate  # noqa: E402
 from core.generate.retrieval import loop_to_length  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
-from core.skeleton import PARTS  # noqa: E402
-from core.text.captions import canonical_style, label_parts  # noqa: E402
 from core.text.decompose import decompose  # noqa: E402
-from core.text.encoder import encode  # noqa: E402
-
-
-class SaidPool:
-    """Training clips by (seven label part texts, canonical style); a text's pool is the key
-    whose part texts each match the text's decomposed ones."""
-
-    def __init__(self, clips, min_match):
-        self.by_key = defaultdict(list)
-        for i, c in enumerate(clips):
-            lp = label_parts(c.labels)
-            self.by_key[(tuple(lp[p] for p in PARTS), canonical_style(c.labels))].append(i)
-        self.part_keys = sorted({k for k, _ in self.by_key})
-        texts = sorted({t for k in self.part_keys for t in k})
-        self.emb = dict(zip(texts, encode(texts)))
-        self.min_match = min_match
-
-    def __call__(self, text):
-        d = decompose(text)
-        if len(d["periods"]) != 1:
-            return []
-        q = encode([d["periods"][0]["parts"][p] for p in PARTS])
-        score = {k: min(float(q[j] @ self.emb[k[j]]) for j in range(len(PARTS)))
-                 for k in self.part_keys}
-        best = max(score, key=score.get)
-        if score[best] < self.min_match:
-            return []
-        return self.by_key.get((best, canonical_style(d["style"])), [])
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--strengths", type=float, nargs="+", default=[0.6])
-    ap.add_argument("--min-match", type=float, default=0.9)
     ap.add_argument("--model", default=str(MODEL_DIR))
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     args = ap.parse_args(argv)
@@ -83,7 +53,11 @@ def main(argv=None):
     for i, c in enumerate(train):
         by_labels[(c.labels["content"], c.labels["style"])].append(i)
         by_content[c.labels["content"]].append(i)
-    said = SaidPool(train, args.min_match)
+    index = memory.Index([(c.labels, c.motion) for c in train])
+
+    def said(text):
+        d = decompose(text)
+        return index.kind(d["periods"][0]["parts"], d["style"]) if len(d["periods"]) == 1 else []
 
     def drawn(pool, k, task):
         if not pool:
@@ -96,8 +70,7 @@ def main(argv=None):
                         for k, (t, lb) in enumerate(zip(caps, labels))],
              "said": [drawn(said(t["text"]), k, t) for k, t in enumerate(caps)]}
     covered = np.array([m is not None for m in inits["said"]])
-    print(f"{len(caps)} held-out captions; the 'said' pool covers {covered.sum()} "
-          f"(min match {args.min_match})")
+    print(f"{len(caps)} held-out captions; the 'said' pool covers {covered.sum()}")
 
     def fids(motions):
         e = ev.embed(motions)
@@ -110,8 +83,12 @@ def main(argv=None):
         return generate(req, model=model, init=init, strength=strength)[0]
 
     print("FID all / covered:")
+    shipped = [sampled(None, t, 1.0) for t in caps]
+    starts, pipeline._memory_starts = pipeline._memory_starts, lambda *a: None
     noise = [sampled(None, t, 1.0) for t in caps]
-    print(f"  network from noise (the product)       {fids(noise)}")
+    pipeline._memory_starts = starts
+    print(f"  network from noise                     {fids(noise)}")
+    print(f"  the product (its bank where it applies) {fids(shipped)}")
     for name, ms in inits.items():
         filled = [m if m is not None else n for m, n in zip(ms, noise)]
         print(f"  {name} clips themselves{' ' * (18 - len(name))}{fids(filled)}"

@@ -9,8 +9,9 @@ where none is said), and no path, edit, keyframes or loop (the caller checks tho
 noised to STRENGTH and denoised with the request's own text, so the network still makes the
 motion; the clip gives it the style and stride that the network alone renders poorly
 (BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). A clip shorter than the
-request is looped only where it travels (a gait); anything else must be long enough, so a
-raise is never raised twice.
+request is looped only where it is a gait that keeps its heading; any other clip must last
+from the request's length to LONGEST_CUT times it, so a raise is never raised twice, a turn
+never zigzags and a short request never gets a long clip's lead-in alone.
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
@@ -28,6 +29,7 @@ from ..errors import MotionError
 from ..motion import Motion
 from ..skeleton import NUM_JOINTS, PARTS
 from ..text.captions import canonical_style, label_parts
+from ..text.schema import style_name
 from ..text.vocabulary import IDLE
 from .retrieval import loop_to_length
 
@@ -37,6 +39,9 @@ STRENGTH = 0.6         # the noise level the clip is started from (1 = pure nois
 FPS = 10.0             # storage rate: the sampler renders the detail
 PER_KIND = 2           # clips kept per content and style (the zip's size budget)
 ROOT_UNIT = 1e-3       # metres per stored root step (int16)
+LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times the request
+STRAIGHT_DEG = 20.0    # a gait loops only if it turns less (a looped turn would zigzag)
+LABELS = ("dataset", "content", "style", "file")
 REBUILD = "python -m models.training.memory (make memory)"
 
 
@@ -52,41 +57,28 @@ def pack(clips, fps=FPS):
         idx = np.round(at).astype(int)
         q = Q.make_continuous(m.rotations[idx])
         r = m.root_translation[idx] - np.r_[m.root_translation[0, :2], 0.0]
+        steps = np.diff(np.round(r / ROOT_UNIT).astype(np.int64), axis=0, prepend=0)
+        if np.abs(steps).max() > np.iinfo(np.int16).max:
+            raise ValueError(f"{lb['file']}: the root moves over 32 m in one stored frame")
         rot.append(np.diff(np.round(q * 127).astype(np.int64), axis=0, prepend=0) % 256)
-        root.append(np.diff(np.round(r / ROOT_UNIT).astype(np.int64), axis=0, prepend=0))
+        root.append(steps)
         lengths.append(len(idx))
         offsets.append(m.offsets.astype(np.float16))
-        labels.append({k: lb[k] for k in ("dataset", "content", "style", "file")})
+        labels.append({k: lb[k] for k in LABELS})
     return {"fps": np.float32(fps), "rot": np.concatenate(rot).astype(np.uint8),
             "root": np.concatenate(root).astype(np.int16),
             "lengths": np.array(lengths, np.int32), "offsets": np.stack(offsets),
             "labels": np.array(json.dumps(labels))}
 
 
-class Memory:
-    def __init__(self, path):
-        self.path = Path(path)
-        try:
-            with np.load(self.path) as z:
-                fps, rot, root = float(z["fps"]), z["rot"], z["root"]
-                lengths, offsets = z["lengths"], z["offsets"]
-                labels = json.loads(str(z["labels"]))
-            if rot.shape[1:] != (NUM_JOINTS, 4) or len(labels) != len(lengths):
-                raise ValueError(f"arrays of {rot.shape} for {len(labels)} clips")
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise MotionError(f"{self.path}: corrupt motion bank ({type(e).__name__}: {e}; "
-                              f"rebuild it with: {REBUILD})") from None
-        self.clips = []                 # (labels, Motion), each clip and its mirror
-        ends = np.cumsum(lengths)
-        for lb, off, a, b in zip(labels, offsets, ends - lengths, ends):
-            q = (np.cumsum(rot[a:b].astype(np.int64), axis=0) + 128) % 256 - 128
-            q = Q.normalize(q.astype(np.float64))
-            r = np.cumsum(root[a:b].astype(np.float64), axis=0) * ROOT_UNIT
-            m = Motion(fps, r, q, off.astype(np.float64))
-            lb = dict(lb, mirrored=False)
-            self.clips += [(lb, m), (mirror_labels(lb), m.mirrored())]
+class Index:
+    """Clips [(labels, Motion)] by kind (their labels' seven part texts, canonical style), and
+    which kind answers one period's part texts."""
+
+    def __init__(self, clips):
+        self.clips = clips
         self.by_key = {}
-        for i, (lb, _) in enumerate(self.clips):
+        for i, (lb, _) in enumerate(clips):
             parts = label_parts(lb)
             key = (tuple(parts[p] for p in PARTS), canonical_style(lb))
             self.by_key.setdefault(key, []).append(i)
@@ -101,8 +93,8 @@ class Memory:
         return self._emb
 
     def kind(self, parts, style):
-        """The bank's clip indices for one period's part texts and a style, or [] where no
-        clip answers every part."""
+        """Clip indices of the kind that answers every part text (cosine >= MIN_MATCH) in
+        `style` (a user's word or a label; None: normal), or [] where none does."""
         from ..text.encoder import encode
         if any(not isinstance(parts.get(p), str) for p in PARTS):
             return []
@@ -112,15 +104,28 @@ class Memory:
         best = max(score, key=score.get)
         if score[best] < MIN_MATCH:
             return []
-        return self.by_key.get((best, canonical_style(style)), [])
+        return self.by_key.get((best, canonical_style(style_name(style))), [])
+
+
+class Memory(Index):
+    def __init__(self, path):
+        self.path = Path(path)
+        try:
+            with np.load(self.path, allow_pickle=False) as z:
+                clips = _unpack(z)
+            super().__init__(clips)
+        except Exception as e:       # a damaged file: zip, zlib, shapes, labels
+            raise MotionError(f"{self.path}: corrupt motion bank ({type(e).__name__}: {e}; "
+                              f"rebuild it with: {REBUILD})") from None
 
     def starts(self, parts, style, seeds, seconds, text=""):
-        """One Motion per seed to start from (a clip of the kind, cut or, for a gait, looped
-        to `seconds`), or None. The request's `text` orders the kind's clips (two wordings
-        of one kind start at different clips) and the seed takes the next: consecutive seeds,
-        as variations are, take different clips while the kind has enough."""
-        pool = [i for i in self.kind(parts, style)
-                if _duration(self.clips[i][1]) >= seconds - 1e-6 or _travels(self.clips[i][0])]
+        """One Motion per seed to start from, `seconds` long, or None. A gait that keeps its
+        heading may be looped; any other clip must last from `seconds` to LONGEST_CUT times
+        that (a longer one, cut, would give its lead-in alone). The request's `text` orders
+        the kind's clips (two wordings of one kind start at different clips) and the seed
+        takes the next: consecutive seeds, as variations are, take different clips while the
+        kind has enough."""
+        pool = [i for i in self.kind(parts, style) if _fits(*self.clips[i], seconds)]
         if not pool:
             return None
         order = np.random.default_rng(zlib.crc32(text.encode("utf-8"))).permutation(pool)
@@ -133,12 +138,46 @@ class Memory:
         return out
 
 
+def _unpack(z):
+    """[(labels, Motion)] of a bank's arrays, each clip and its mirror; ValueError where the
+    arrays do not fit together."""
+    fps, rot, root = float(z["fps"]), z["rot"], z["root"]
+    lengths, offsets = z["lengths"].astype(np.int64), z["offsets"]
+    labels = json.loads(str(z["labels"]))
+    n = len(lengths)
+    if not (fps > 0 and rot.dtype == np.uint8 and rot.shape[1:] == (NUM_JOINTS, 4)
+            and root.shape[1:] == (3,) and offsets.shape == (n, NUM_JOINTS, 3)
+            and np.all(lengths >= 1) and len(rot) == len(root) == lengths.sum()
+            and isinstance(labels, list) and len(labels) == n
+            and all(isinstance(lb, dict) and all(isinstance(lb.get(k), str) for k in LABELS)
+                    for lb in labels)):
+        raise ValueError(f"arrays of {rot.shape}, {root.shape}, {offsets.shape} for "
+                         f"{n} clips of {int(lengths.sum())} frames")
+    clips = []
+    ends = np.cumsum(lengths)
+    for lb, off, a, b in zip(labels, offsets, ends - lengths, ends):
+        q = (np.cumsum(rot[a:b].astype(np.int64), axis=0) + 128) % 256 - 128
+        r = np.cumsum(root[a:b].astype(np.float64), axis=0) * ROOT_UNIT
+        m = Motion(fps, r, Q.normalize(q.astype(np.float64)), off.astype(np.float64))
+        lb = {k: lb[k] for k in LABELS} | {"mirrored": False}
+        clips += [(lb, m), (mirror_labels(lb), m.mirrored())]
+    return clips
+
+
 def _duration(m):
     return (m.num_frames - 1) / m.fps
 
 
-def _travels(labels):
-    return label_parts(labels)["trajectory"] != IDLE["trajectory"]
+def _fits(labels, m, seconds):
+    if label_parts(labels)["trajectory"] != IDLE["trajectory"] and _turn(m) < STRAIGHT_DEG:
+        return True                                          # a straight gait: may loop
+    return seconds - 1e-6 <= _duration(m) <= LONGEST_CUT * seconds + 1e-6
+
+
+def _turn(m):
+    """Degrees the clip's heading turns from its first frame to its last."""
+    d = Q.yaw(m.rotations[-1, 0]) - Q.yaw(m.rotations[0, 0])
+    return abs(np.degrees(np.arctan2(np.sin(d), np.cos(d))))
 
 
 _lock = threading.Lock()
@@ -147,9 +186,9 @@ _banks = {}
 
 def of(model):
     """The bank beside a loaded generator (its folder's MEMORY_FILE), or None where there is
-    none (an ablation's folder): loaded once per folder."""
-    path = Path(model.dir) / MEMORY_FILE
+    none (an ablation's folder): loaded once per folder (a bank made later is found)."""
+    path = (Path(model.dir) / MEMORY_FILE).resolve()
     with _lock:
-        if path not in _banks:
-            _banks[path] = Memory(path) if path.is_file() else None
-        return _banks[path]
+        if path not in _banks and path.is_file():
+            _banks[path] = Memory(path)
+        return _banks.get(path)

@@ -66,7 +66,8 @@ LOWER_SECONDS = 1.0
 LOOP_CHANNELS = np.r_[2:R.CONTACTS.start]
 
 
-def generate(request, progress=None, model=None, init=None, strength=0.6, _once=False):
+def generate(request, progress=None, model=None, init=None, strength=memory.STRENGTH,
+             _once=False):
     """Motions for a Request (CONTRACT.md section 6), one per variation. `progress(fraction,
     message)` is called as it goes; returning False cancels (raises Cancelled).
 
@@ -100,7 +101,8 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
 
     known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out)
     seeds = [req.seed + k for k in range(req.variations)]
-    starts = _memory_starts(req, periods, seeds, model) if init is None else None
+    starts = _memory_starts(req, periods, seeds, model, (n_out - 1) / fps_out) \
+        if init is None else None
     if starts is not None:
         strength = memory.STRENGTH
     x_init, span = None, (0.05, 0.95)
@@ -141,7 +143,7 @@ def generate(request, progress=None, model=None, init=None, strength=0.6, _once=
     return out
 
 
-def _memory_starts(req, periods, seeds, model):
+def _memory_starts(req, periods, seeds, model, seconds):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
     for a one-period request with no path, edit, keyframes or loop that one clip answers;
     else None. (A loop started from a clip, which does not loop, jumped at the seam: 2.8x
@@ -153,7 +155,7 @@ def _memory_starts(req, periods, seeds, model):
     if bank is None:
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
-    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, req.seconds, said)
+    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said)
 
 
 def _init_features(m, L, fps_m, origin, yaw):

@@ -59,13 +59,16 @@ class Retrieval:
 
 
 def loop_to_length(motion, n):
-    """Cut a clip to n frames, or loop it (translation continued from the last frame)."""
+    """Cut a clip to n frames, or loop it (translation continued from the last frame, one
+    last step on: the seam does not stand still)."""
     T = motion.num_frames
     if n <= T:
         return motion.slice(0, n)
     reps = int(np.ceil(n / T))
     root, rots = [motion.root_translation], [motion.rotations]
     shift = motion.root_translation[-1] - motion.root_translation[0]
+    if T > 1:
+        shift = shift + motion.root_translation[-1] - motion.root_translation[-2]
     shift[2] = 0.0
     for k in range(1, reps):
         root.append(motion.root_translation + k * shift)
