@@ -12,7 +12,7 @@ from core.errors import MotionError
 from core.generate import Request, adapters, generate, memory, pipeline
 from core.generate.sampler import MODEL_DIR, Model, get_model
 from core.motion import Motion
-from core.skeleton import NUM_JOINTS, REST_OFFSETS
+from core.skeleton import NUM_JOINTS, PART_INDICES, REST_OFFSETS
 from core.text.decompose import decompose
 
 
@@ -37,8 +37,32 @@ def test_what_one_clip_of_the_data_answers_starts_from_one(text, seconds):
     assert isinstance(got["file"], str) and isinstance(got["mirrored"], bool)
 
 
+@pytest.mark.parametrize("text,arms", [
+    ("a person walks forward while waving the right hand", ["right_arm"]),
+    ("a tired man walks forward waving the left hand", ["left_arm"]),
+    ("a person runs while waving both hands", ["left_arm", "right_arm"])])
+def test_a_wave_on_a_gait_starts_from_a_gait_with_a_waving_clips_arms(bank, text, arms):
+    """As the training composites were made: the arms a standing clip moves on a walk or run."""
+    d = decompose(text)
+    parts, style = d["periods"][0]["parts"], d["style"]
+    assert not bank.kind(parts, style)                       # no one clip has both
+    (m,) = bank.starts(parts, style, [0], 6.0, text)
+    said = m.meta["memory"]
+    assert said["arms"]["parts"] == arms
+    gait = next(c for lb, c in bank.clips if (lb["file"], lb["mirrored"]) == (
+        said["file"], said["mirrored"]))
+    donor = next(c for lb, c in bank.clips if (lb["file"], lb["mirrored"]) == (
+        said["arms"]["file"], said["arms"]["mirrored"]))
+    arm = [j for a in arms for j in PART_INDICES[a] if j != 0]
+    rest = [j for j in range(NUM_JOINTS) if j not in arm]
+    n = m.num_frames
+    assert np.array_equal(m.rotations[:, arm], donor.rotations[:n, arm])
+    assert np.array_equal(m.rotations[:gait.num_frames, rest], gait.rotations[:n, rest])
+    assert started(text, seconds=6.0)[0]["arms"]["parts"] == arms
+
+
 @pytest.mark.parametrize("text", [
-    "a person walks forward while waving the right hand",      # a composition
+    "a person walks forward with both hands raised",           # a raise lasts 2 s, not 6
     "a person walks forward, then waves the left hand",        # two periods
     "a person walks sideways to the left",                     # no such clip
     "a person walks forward 6 metres",                         # a said distance: a path

@@ -5,7 +5,10 @@ when a request starts from one of them instead of from pure noise.
 A request starts from a clip when one clip of the data answers it part by part: one period,
 each of its seven part texts matching the clip's (its labels' part texts,
 core.text.captions.label_parts) at text-encoder cosine >= MIN_MATCH, the same style ("normal"
-where none is said), and no path, edit, keyframes or loop (the caller checks those). The clip is
+where none is said), and no path, edit, keyframes or loop (the caller checks those). Where no
+one clip does, a gait that answers all but one or both arms, with those arms of a standing clip
+that answers them, is the start ("walks forward while waving the right hand": a walk with a
+wave's arm, as the training composites were made). The clip is
 noised to STRENGTH and denoised with the request's own text, so the network still makes the
 motion; the clip gives it the style and stride that the network alone renders poorly
 (BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). A clip shorter than the
@@ -31,7 +34,7 @@ from ..skeleton import NUM_JOINTS, PARTS
 from ..text.captions import canonical_style, label_parts
 from ..text.schema import style_name
 from ..text.vocabulary import IDLE
-from .retrieval import loop_to_length
+from .retrieval import loop_to_length, paste_parts
 
 MEMORY_FILE = "memory.npz"
 MIN_MATCH = 0.9        # every part text; compositions the data never shows score <= 0.4
@@ -92,15 +95,17 @@ class Index:
             self._emb = dict(zip(texts, encode(texts)))
         return self._emb
 
-    def kind(self, parts, style):
-        """Clip indices of the kind that answers every part text (cosine >= MIN_MATCH) in
-        `style` (a user's word or a label; None: normal), or [] where none does."""
+    def kind(self, parts, style, only=PARTS):
+        """Clip indices of the kind that answers every part text of `only` (cosine >=
+        MIN_MATCH) in `style` (a user's word or a label; None: normal), or [] where none
+        does."""
         from ..text.encoder import encode
         if any(not isinstance(parts.get(p), str) for p in PARTS):
             return []
         emb = self._embeddings()
         q = encode([parts[p] for p in PARTS])
-        score = {k: min(float(q[j] @ emb[t]) for j, t in enumerate(k)) for k in self.part_keys}
+        at = [PARTS.index(p) for p in only]
+        score = {k: min(float(q[j] @ emb[k[j]]) for j in at) for k in self.part_keys}
         best = max(score, key=score.get)
         if score[best] < MIN_MATCH:
             return []
@@ -125,17 +130,44 @@ class Memory(Index):
         the kind's clips (two wordings of one kind start at different clips) and the seed
         takes the next: consecutive seeds, as variations are, take different clips while the
         kind has enough."""
-        pool = [i for i in self.kind(parts, style) if _fits(*self.clips[i], seconds)]
+        pool, arms, donors = self._fitting(self.kind(parts, style), seconds), (), []
+        if not pool:
+            arms, pool, donors = self._composite(parts, style, seconds)
         if not pool:
             return None
-        order = np.random.default_rng(zlib.crc32(text.encode("utf-8"))).permutation(pool)
+        rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))
+        order, donors = rng.permutation(pool), rng.permutation(donors) if arms else []
+        n = int(np.ceil(seconds * self.clips[pool[0]][1].fps - 1e-9)) + 1
         out = []
         for seed in seeds:
             lb, m = self.clips[order[seed % len(order)]]
-            m = loop_to_length(m, int(np.ceil(seconds * m.fps - 1e-9)) + 1)
-            m.meta = {"memory": {"file": lb["file"], "mirrored": lb["mirrored"]}}
+            m = loop_to_length(m, n)
+            said = {"file": lb["file"], "mirrored": lb["mirrored"]}
+            if arms:
+                dlb, donor = self.clips[donors[seed % len(donors)]]
+                m = paste_parts(m, donor, list(arms), (0, n))
+                said["arms"] = {"parts": list(arms), "file": dlb["file"],
+                                "mirrored": dlb["mirrored"]}
+            m.meta = {"memory": said}
             out.append(m)
         return out
+
+    def _fitting(self, kind, seconds):
+        return [i for i in kind if _fits(*self.clips[i], seconds)]
+
+    def _composite(self, parts, style, seconds):
+        """(arms, gait clips, arm clips) for a request no one clip answers but a gait does
+        outside one or both arms and a standing clip does in those arms, as the training
+        composites were made (a wave's arm on a walk); ((), [], []) where none does."""
+        for arms in (("right_arm",), ("left_arm",), ("left_arm", "right_arm")):
+            rest = [p for p in PARTS if p not in arms]
+            gaits = [i for i in self._fitting(self.kind(parts, style, rest), seconds)
+                     if _travels(self.clips[i][0])]
+            donors = [i for i in self._fitting(self.kind(parts, style, arms), seconds)
+                      if not _travels(self.clips[i][0])]
+            if gaits and donors:
+                return arms, gaits, donors
+        return (), [], []
 
 
 def _unpack(z):
@@ -168,8 +200,12 @@ def _duration(m):
     return (m.num_frames - 1) / m.fps
 
 
+def _travels(labels):
+    return label_parts(labels)["trajectory"] != IDLE["trajectory"]
+
+
 def _fits(labels, m, seconds):
-    if label_parts(labels)["trajectory"] != IDLE["trajectory"] and _turn(m) < STRAIGHT_DEG:
+    if _travels(labels) and _turn(m) < STRAIGHT_DEG:
         return True                                          # a straight gait: may loop
     return seconds - 1e-6 <= _duration(m) <= LONGEST_CUT * seconds + 1e-6
 
