@@ -9,7 +9,8 @@ guidance=2.5, steps=20, solver=ddim|dpm2m|eta<e> (sampler.SOLVER), unguided=1
 (pipeline.UNGUIDED_STEPS; before the twelfth session a noise level, start=0.9), ground=1.0
 (pipeline.TRAJECTORY_GUIDANCE), clearance=0.035 (postprocess.SWING_CLEARANCE; 0: no lift), land=0.1 (postprocess.LAND_EARLY), heading=1
 (postprocess.HOLD_HEADING; 0: off), stance=25 (postprocess.STANCE_FLOOR), floor=1
-(postprocess.KEEP_ABOVE_FLOOR; 0: off); `tools/path_check.py --setting` takes the same. For
+(postprocess.KEEP_ABOVE_FLOOR; 0: off), memory=1 (0: no start from the motion bank,
+core.generate.memory); `tools/path_check.py --setting` takes the same. For
 each: FID against the val split, R@3, jerk and skate on the bench's 310 held-out captions (as
 `make bench` computes them); "travel", the generated clips' mean ground speed over their real
 clips' on the captions whose real clip travels (over 0.5 m/s); and the part accuracy of the
@@ -33,7 +34,7 @@ from core.paths import DEFAULT_CACHE  # noqa: E402
 
 KEYS = {"guidance": float, "steps": int, "solver": str, "unguided": int, "ground": float,
         "clearance": float, "land": float, "heading": lambda v: bool(int(v)),
-        "stance": float, "floor": lambda v: bool(int(v))}
+        "stance": float, "floor": lambda v: bool(int(v)), "memory": lambda v: bool(int(v))}
 SETTINGS = {"solver": (sampler, "SOLVER"), "unguided": (pipeline, "UNGUIDED_STEPS"),
             "ground": (pipeline, "TRAJECTORY_GUIDANCE"),
             "clearance": (postprocess, "SWING_CLEARANCE"), "land": (postprocess, "LAND_EARLY"),
@@ -57,13 +58,17 @@ def applied(setting):
     """The setting's module values in force inside the block (guidance and steps are the
     request's: see run)."""
     old = {k: getattr(*SETTINGS[k]) for k in SETTINGS}
+    starts = pipeline._memory_starts
     try:
         for k, (module, name) in SETTINGS.items():
             setattr(module, name, setting.get(k, old[k]))
+        if not setting.get("memory", True):
+            pipeline._memory_starts = lambda *a: None
         yield
     finally:
         for k, (module, name) in SETTINGS.items():
             setattr(module, name, old[k])
+        pipeline._memory_starts = starts
 
 
 def run(setting, model, task, seed):
