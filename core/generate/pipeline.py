@@ -73,6 +73,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
 
     init: a Motion to start from instead of noise (SDEdit at noise level `strength`; the
     retrieval-initialised variant of the bench), placed in the request's ground frame.
+    Without one, a request the model's motion bank answers starts from its clips
+    (core.generate.memory, meta["memory"]).
     _once: the first pass of _raise_once (the raise as asked)."""
     if not isinstance(request, Request):
         raise TypeError("generate() takes a core.generate.Request")
@@ -145,8 +147,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
 
 def _memory_starts(req, periods, seeds, model, seconds):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
-    for a one-period request with no path, edit, keyframes or loop that one clip answers;
-    else None. (A loop started from a clip, which does not loop, jumped at the seam: 2.8x
+    for a one-period request with no path, edit, keyframes or loop that one clip (or a gait
+    with a standing clip's arms) answers; else None. (A loop started from a clip, which does not loop, jumped at the seam: 2.8x
     the acceleration there, against 1.4x from noise.)"""
     if (req.trajectory is not None or req.edit is not None or req.keyframes or req.loop
             or len(periods) != 1):
