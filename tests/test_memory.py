@@ -260,3 +260,16 @@ def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
     rows.clear()
     generate(Request(text="a person walks forward", seconds=2.0))
     assert rows == [1] + [2] * 19
+
+
+def test_the_command_line_says_which_clip_it_started_from(tmp_path):
+    import subprocess
+    import sys
+    from conftest import ROOT
+
+    def run(text):
+        return subprocess.run([sys.executable, "-m", "core", "generate", "--text", text,
+                               "--seconds", "2", "--out", str(tmp_path / "m.npz")], cwd=ROOT,
+                              capture_output=True, text=True, check=True).stdout
+    assert "; started from dataset-" in run("a tired man walks forward")
+    assert "started from" not in run("a person walks sideways to the left")

@@ -131,5 +131,17 @@ def cli_run(args):
         if bvhs:
             write_bvh(m, bvhs[i])
         print(f"wrote {outs[i]}" + (f" and {bvhs[i]}" if bvhs else "")
-              + f" ({m.num_frames} frames at {m.fps:g} fps, seed {m.meta['seed']})")
+              + f" ({m.num_frames} frames at {m.fps:g} fps, seed {m.meta['seed']}"
+              + _started_from(m.meta.get("memory")) + ")")
     return 0
+
+
+def _started_from(said):
+    """Which of the bank's clips the motion started from (core.generate.memory), if any."""
+    if not said:
+        return ""
+    clip = lambda d: d["file"] + (" mirrored" if d["mirrored"] else "")  # noqa: E731
+    arms = said.get("arms")
+    return f"; started from {clip(said)}" + (
+        f" with the {' and '.join(a.replace('_', ' ') for a in arms['parts'])} of "
+        f"{clip(arms)}" if arms else "")
