@@ -245,6 +245,13 @@ def test_the_bench_ablation_never_starts_from_the_bank():
     task = {"text": "a person walks forward", "seconds": 2.0}
     assert adapters.diffusion(task).meta["memory"] is not None
     assert adapters.diffusion_no_memory(task).meta.get("memory") is None
+    # the render error's ablation changes bank starts only
+    as_rendered = adapters.diffusion_as_rendered(task)
+    assert as_rendered.meta["memory"] is not None
+    assert not np.array_equal(as_rendered.rotations, adapters.diffusion(task).rotations)
+    sideways = {"text": "a person walks sideways to the left", "seconds": 2.0}
+    assert np.array_equal(adapters.diffusion_as_rendered(sideways).rotations,
+                          adapters.diffusion(sideways).rotations)
 
 
 def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
@@ -254,12 +261,40 @@ def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
                                                            real_run(self, feeds))[1])
     (m,) = generate(Request(text="a person walks forward", seconds=2.0))
     assert m.meta["memory"] is not None
-    assert rows == [2] * 20          # the preset's 20 steps from the clip's noise level down,
-    #                                  all guided (from noise the first runs alone: [1] + [2] * 19)
+    # the preset's 20 steps from the clip's noise level down, all guided (from noise the first
+    # runs alone: [1] + [2] * 19), then the clip's render (memory.RENDER_STEPS)
+    assert rows == [2] * (20 + memory.RENDER_STEPS)
     monkeypatch.setattr(pipeline, "_memory_starts", lambda *a: None)
     rows.clear()
     generate(Request(text="a person walks forward", seconds=2.0))
     assert rows == [1] + [2] * 19
+
+
+def test_a_start_from_the_bank_gets_back_what_the_network_renders_away(monkeypatch):
+    from core.generate import representation as R
+    seen = {}
+    real_error, real_finish = pipeline._render_error, pipeline._finish
+
+    def error(*a):
+        out = real_error(*a)
+        seen["clip"], seen["error"] = a[-1][0], out[0]
+        return out
+    monkeypatch.setattr(pipeline, "_render_error", error)
+    monkeypatch.setattr(pipeline, "_finish", lambda x, *a: (seen.setdefault("x", []).append(x),
+                                                           real_finish(x, *a))[1])
+    req = Request(text="an old man walks forward", seconds=4.0)
+    generate(req)
+    monkeypatch.setattr(pipeline, "_render_error", lambda *a: 0.0)
+    generate(req)
+    err, clip, (given, plain) = seen["error"], seen["clip"], seen["x"]
+    pose = np.r_[R.JOINT0:R.CONTACTS.start]
+    assert not err[:, :2].any() and not err[:, R.CONTACTS].any()     # the feet set those
+    assert np.abs(err[:, pose]).mean() > 1e-3
+    # low-passed: its second difference is far smaller than it is (unsmoothed: 0.23 of it)
+    assert np.abs(np.diff(err[:, pose], 2, axis=0)).mean() < 0.1 * np.abs(err[:, pose]).mean()
+    assert np.allclose(given - plain, err)
+    # given back, the pose is nearer the clip the network started from
+    assert (np.abs(given - clip)[:, pose].mean() < 0.9 * np.abs(plain - clip)[:, pose].mean())
 
 
 def test_the_command_line_says_which_clip_it_started_from(tmp_path):

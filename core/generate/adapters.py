@@ -10,6 +10,9 @@
                          too; the network's own ground path (no postprocess.root_from_feet)
     diffusion_no_memory  every request from pure noise: no start from the motion bank
                          (core.generate.memory)
+    diffusion_as_rendered
+                         starts from the bank without the render error given back
+                         (pipeline._render_error)
     diffusion_unguided_start_always
                          the pure-noise step unguided for paths, edits and keyframes too
                          (tools/suite_seeds.py; not a bench row)
@@ -101,6 +104,11 @@ def diffusion_no_memory(task, seed=0):
         return _run(task, seed)
 
 
+def diffusion_as_rendered(task, seed=0):
+    with _setting(pipeline, "_render_error", lambda *a: 0.0):
+        return _run(task, seed)
+
+
 def diffusion_unguided_start_always(task, seed=0):
     with _setting(pipeline, "_unguided", lambda req: pipeline.UNGUIDED_STEPS):
         return _run(task, seed)
@@ -109,6 +117,7 @@ def diffusion_unguided_start_always(task, seed=0):
 diffusion_guided_from_start.name = "generator, guided from the first step (ablation)"
 diffusion_network_path.name = "generator, network's own ground path (ablation)"
 diffusion_no_memory.name = "generator, always from noise (no motion bank; ablation)"
+diffusion_as_rendered.name = "generator, bank starts as the network renders them (ablation)"
 diffusion_unguided_start_always.name = "generator, pure-noise step unguided everywhere"
 
 

@@ -11,7 +11,9 @@ that answers them, is the start ("walks forward while waving the right hand": a 
 wave's arm, as the training composites were made). The clip is
 noised to STRENGTH and denoised with the request's own text, so the network still makes the
 motion; the clip gives it the style and stride that the network alone renders poorly
-(BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). A clip shorter than the
+(BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). What the network's
+rendering takes from the clip is then given back (RENDER_STRENGTH; pipeline._render_error).
+A clip shorter than the
 request is looped only where it is a gait that keeps its heading; any other clip must last
 from the request's length to LONGEST_CUT times it, so a raise is never raised twice, a turn
 never zigzags and a short request never gets a long clip's lead-in alone.
@@ -39,6 +41,13 @@ from .retrieval import loop_to_length, paste_parts
 MEMORY_FILE = "memory.npz"
 MIN_MATCH = 0.9        # every part text; compositions the data never shows score <= 0.4
 STRENGTH = 0.6         # the noise level the clip is started from (1 = pure noise)
+# The network renders even a clip it is shown almost clean with a smooth error (held-out clips
+# FID 11.5 -> 36.5, tools/render_check.py). A start from a clip gets that error back: the clip
+# minus its render from RENDER_STRENGTH in RENDER_STEPS steps, low-passed over RENDER_SIGMA
+# seconds (unsmoothed, it carried the render's frame-to-frame noise: jerk 98 -> 130).
+RENDER_STRENGTH = 0.05
+RENDER_STEPS = 2
+RENDER_SIGMA = 0.1
 FPS = 10.0             # storage rate: the sampler renders the detail
 PER_KIND = 2           # clips kept per content and style (the zip's size budget)
 ROOT_UNIT = 1e-3       # metres per stored root step (int16)

@@ -126,6 +126,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
         mask = np.repeat((mask | keep)[None], len(seeds), 0)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
                         x_init, strength, span, _unguided(req))
+    if starts is not None:
+        x += _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init)
     t2 = time.perf_counter()
 
     _report(progress, 0.95, "post-processing")
@@ -158,6 +160,21 @@ def _memory_starts(req, periods, seeds, model, seconds):
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
     return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said)
+
+
+def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init):
+    """(K, L, F): what the network's rendering takes from the clips it started from
+    (memory.RENDER_STRENGTH), low-passed; zero on the ground position (the feet set it) and
+    the contacts."""
+    rendered = _sample_windows(model, dataclasses.replace(req, steps=memory.RENDER_STEPS),
+                               known, mask, vec, null, frame_period, seeds, None, x_init,
+                               memory.RENDER_STRENGTH)
+    ch = np.r_[R.ROOT.start + 2:R.CONTACTS.start]
+    out = np.zeros_like(x_init)
+    for k in range(len(out)):
+        out[k][:, ch] = P.gaussian((x_init[k] - rendered[k])[:, ch],
+                                   memory.RENDER_SIGMA * model.fps)
+    return out
 
 
 def _init_features(m, L, fps_m, origin, yaw):
