@@ -90,7 +90,7 @@ def test_a_turn_is_never_looped_and_a_long_clip_never_cut_to_its_lead_in(bank):
     kind = bank.kind(turn, None)
     assert kind and all(memory._turn(bank.clips[i][1]) > 45 for i in kind)
     longest = max(memory._duration(bank.clips[i][1]) for i in kind)
-    assert bank.starts(turn, None, [0], longest + 0.5) is None          # would zigzag
+    assert bank.starts(turn, None, [0], longest * memory.SLOWEST + 0.5) is None  # would zigzag
     kick = decompose("a person kicks with the right leg")["periods"][0]["parts"]
     kind = bank.kind(kick, None)
     assert kind
@@ -109,6 +109,24 @@ def test_a_looped_walk_keeps_walking_through_the_seam(bank):
     assert step[seam] > 0.5 * np.median(step)
 
 
+def test_a_clip_a_little_shorter_than_the_request_is_slowed_to_last_it(bank):
+    for text in ("a person raises the right hand", "a person walks forward turning left"):
+        parts = decompose(text)["periods"][0]["parts"]
+        kind = bank.kind(parts, None)
+        longest = max(memory._duration(bank.clips[i][1]) for i in kind)
+        for seconds in (longest * 1.1, longest * memory.SLOWEST - 0.05):
+            (m,) = bank.starts(parts, None, [0], seconds)
+            clip = next(c for lb, c in bank.clips if lb["file"] == m.meta["memory"]["file"]
+                        and lb["mirrored"] == m.meta["memory"]["mirrored"])
+            assert memory._duration(clip) < seconds <= memory._duration(m) < seconds + 0.1
+            assert m.fps == clip.fps
+            # the whole clip, slower: the same first and last poses and the same way travelled
+            assert _angle(m.rotations[0], clip.rotations[0]).max() < 1e-4
+            assert _angle(m.rotations[-1], clip.rotations[-1]).max() < 1.0
+            assert np.allclose(m.root_translation[-1], clip.root_translation[-1], atol=0.02)
+        assert bank.starts(parts, None, [0], longest * memory.SLOWEST + 0.2) is None
+
+
 def test_a_style_given_in_other_words_finds_its_clips(bank):
     walk = decompose("a person walks forward")["periods"][0]["parts"]
     for word in ("cheerful", "Happy", "happily"):
@@ -121,7 +139,7 @@ def test_a_clip_is_looped_only_where_it_travels(bank):
     kind = bank.kind(parts, None)
     assert kind, "the bank has right-hand raises"
     longest = max(memory._duration(bank.clips[i][1]) for i in kind)
-    assert bank.starts(parts, None, [0], longest + 0.5) is None    # never raised twice
+    assert bank.starts(parts, None, [0], longest * memory.SLOWEST + 0.2) is None  # raised twice
     assert bank.starts(parts, None, [0], longest - 0.5) is not None
     walk = decompose("a person walks forward")["periods"][0]["parts"]
     (m,) = bank.starts(walk, None, [0], 30.0)

@@ -13,10 +13,10 @@ noised to STRENGTH and denoised with the request's own text, so the network stil
 motion; the clip gives it the style and stride that the network alone renders poorly
 (BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). What the network's
 rendering takes from the clip is then given back (RENDER_STRENGTH; pipeline._render_error).
-A clip shorter than the
-request is looped only where it is a gait that keeps its heading; any other clip must last
-from the request's length to LONGEST_CUT times it, so a raise is never raised twice, a turn
-never zigzags and a short request never gets a long clip's lead-in alone.
+A clip shorter than the request is looped only where it is a gait that keeps its heading; any
+other clip must last from the request's length to LONGEST_CUT times it, so a raise is never
+raised twice, a turn never zigzags and a short request never gets a long clip's lead-in
+alone. A clip a little shorter than the request is slowed to last it (at most SLOWEST).
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
@@ -44,7 +44,7 @@ STRENGTH = 0.6         # the noise level the clip is started from (1 = pure nois
 # The network renders even a clip it is shown almost clean with a smooth error (held-out clips
 # FID 11.5 -> 36.5, tools/render_check.py). A start from a clip gets that error back: the clip
 # minus its render from RENDER_STRENGTH in RENDER_STEPS steps, low-passed over RENDER_SIGMA
-# seconds (unsmoothed, it carried the render's frame-to-frame noise: jerk 98 -> 130).
+# seconds (unsmoothed, it carried the render's frame-to-frame noise: jerk at 30 fps 98 -> 130).
 RENDER_STRENGTH = 0.05
 RENDER_STEPS = 2
 RENDER_SIGMA = 0.1
@@ -52,6 +52,7 @@ FPS = 10.0             # storage rate: the sampler renders the detail
 PER_KIND = 2           # clips kept per content and style (the zip's size budget)
 ROOT_UNIT = 1e-3       # metres per stored root step (int16)
 LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times the request
+SLOWEST = 1.25         # ... and is slowed to last the request by at most this factor
 STRAIGHT_DEG = 20.0    # a gait loops only if it turns less (a looped turn would zigzag)
 LABELS = ("dataset", "content", "style", "file")
 REBUILD = "python -m models.training.memory (make memory)"
@@ -135,7 +136,8 @@ class Memory(Index):
     def starts(self, parts, style, seeds, seconds, text=""):
         """One Motion per seed to start from, `seconds` long, or None. A gait that keeps its
         heading may be looped; any other clip must last from `seconds` to LONGEST_CUT times
-        that (a longer one, cut, would give its lead-in alone). The request's `text` orders
+        that (a longer one, cut, would give its lead-in alone), or be slowed to last them by
+        at most SLOWEST. The request's `text` orders
         the kind's clips (two wordings of one kind start at different clips) and the seed
         takes the next: consecutive seeds, as variations are, take different clips while the
         kind has enough."""
@@ -146,14 +148,16 @@ class Memory(Index):
             return None
         rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))
         order, donors = rng.permutation(pool), rng.permutation(donors) if arms else []
-        n = int(np.ceil(seconds * self.clips[pool[0]][1].fps - 1e-9)) + 1
+        fps = self.clips[pool[0]][1].fps
+        n = int(np.ceil(seconds * fps - 1e-9)) + 1
         out = []
         for seed in seeds:
             lb, m = self.clips[order[seed % len(order)]]
-            m = loop_to_length(m, n)
+            m = loop_to_length(_slowed(lb, m, (n - 1) / fps), n)
             said = {"file": lb["file"], "mirrored": lb["mirrored"]}
             if arms:
                 dlb, donor = self.clips[donors[seed % len(donors)]]
+                donor = _slowed(dlb, donor, (n - 1) / fps)
                 m = paste_parts(m, donor, list(arms), (0, n))
                 said["arms"] = {"parts": list(arms), "file": dlb["file"],
                                 "mirrored": dlb["mirrored"]}
@@ -213,10 +217,23 @@ def _travels(labels):
     return label_parts(labels)["trajectory"] != IDLE["trajectory"]
 
 
+def _loops(labels, m):
+    """A straight gait, which may be looped to any length."""
+    return _travels(labels) and _turn(m) < STRAIGHT_DEG
+
+
 def _fits(labels, m, seconds):
-    if _travels(labels) and _turn(m) < STRAIGHT_DEG:
-        return True                                          # a straight gait: may loop
-    return seconds - 1e-6 <= _duration(m) <= LONGEST_CUT * seconds + 1e-6
+    return _loops(labels, m) or \
+        seconds / SLOWEST - 1e-6 <= _duration(m) <= LONGEST_CUT * seconds + 1e-6
+
+
+def _slowed(labels, m, seconds):
+    """A clip that does not loop and is shorter than `seconds`, slowed to last them (at its
+    own frame rate); any other clip as it is."""
+    d = _duration(m)
+    if _loops(labels, m) or d >= seconds - 1e-9 or d <= 0:
+        return m
+    return Motion(m.fps * d / seconds, m.root_translation, m.rotations, m.offsets).resample(m.fps)
 
 
 def _turn(m):
