@@ -65,15 +65,25 @@ def test_a_wave_on_a_gait_starts_from_a_gait_with_a_waving_clips_arms(bank, text
     "a person walks forward with both hands raised",           # a raise lasts 2 s, not 6
     "a person walks forward, then waves the left hand",        # two periods
     "a person walks sideways to the left",                     # no such clip
-    "a person walks forward 6 metres",                         # a said distance: a path
     "a person runs forward happily"])                          # no happy run in the data
 def test_what_no_clip_answers_starts_from_noise(text):
     assert started(text, seconds=4.0) == [None]
 
 
-def test_paths_edits_keyframes_and_loops_start_from_noise():
+def test_a_path_starts_from_a_gait_and_is_still_followed_exactly():
+    from core.metrics import control_metrics
+    path = {"points": [[0, 0], [1, 2], [2, 4], [4, 5]]}
+    (m,) = generate(Request(text="a person walks", seconds=4.0, trajectory=path))
+    assert m.meta["memory"] is not None and "walk" in m.meta["memory"]["file"]
+    got = control_metrics(m, path)
+    assert got["avg_err_m"] < 1e-6 and got["facing_err_max_deg"] < 1e-3, got
+    # a path makes whatever it carries travel: a standing clip is no start for it
+    assert started("a woman waves both hands", seconds=6.0) != [None]
+    assert started("a woman waves both hands", seconds=6.0, trajectory=path) == [None]
+
+
+def test_edits_keyframes_and_loops_start_from_noise():
     walk = "a person walks forward"
-    assert started(walk, seconds=3.0, trajectory={"points": [[0, 0], [1, 2], [2, 4]]}) == [None]
     assert started(walk, seconds=3.0, loop=True) == [None]
     base = generate(Request(text=walk, seconds=3.0))[0]
     assert base.meta["memory"] is not None

@@ -5,11 +5,11 @@ when a request starts from one of them instead of from pure noise.
 A request starts from a clip when one clip of the data answers it part by part: one period,
 each of its seven part texts matching the clip's (its labels' part texts,
 core.text.captions.label_parts) at text-encoder cosine >= MIN_MATCH, the same style ("normal"
-where none is said), and no path, edit, keyframes or loop (the caller checks those). Where no
-one clip does, a gait that answers all but one or both arms, with those arms of a standing clip
-that answers them, is the start ("walks forward while waving the right hand": a walk with a
-wave's arm, as the training composites were made). The clip is
-noised to STRENGTH and denoised with the request's own text, so the network still makes the
+where none is said), and no edit, keyframes or loop (the caller checks those); along a path,
+only a gait. Where no one clip does, a gait that answers all but one or both arms, with those
+arms of a standing clip that answers them, is the start ("walks forward while waving the right
+hand": a walk with a wave's arm, as the training composites were made). The clip is noised to
+STRENGTH and denoised with the request's own text, so the network still makes the
 motion; the clip gives it the style and stride that the network alone renders poorly
 (BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). What the network's
 rendering takes from the clip is then given back (RENDER_STRENGTH; pipeline._render_error).
@@ -49,7 +49,7 @@ RENDER_STRENGTH = 0.05
 RENDER_STEPS = 2
 RENDER_SIGMA = 0.1
 FPS = 10.0             # storage rate: the sampler renders the detail
-PER_KIND = 2           # clips kept per content and style (the zip's size budget)
+PER_KIND = 3           # clips kept per content and style (the zip's size budget)
 ROOT_UNIT = 1e-3       # metres per stored root step (int16)
 LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times the request
 SLOWEST = 1.25         # ... and is slowed to last the request by at most this factor
@@ -133,15 +133,17 @@ class Memory(Index):
             raise MotionError(f"{self.path}: corrupt motion bank ({type(e).__name__}: {e}; "
                               f"rebuild it with: {REBUILD})") from None
 
-    def starts(self, parts, style, seeds, seconds, text=""):
+    def starts(self, parts, style, seeds, seconds, text="", gaits=False):
         """One Motion per seed to start from, `seconds` long, or None. A gait that keeps its
         heading may be looped; any other clip must last from `seconds` to LONGEST_CUT times
         that (a longer one, cut, would give its lead-in alone), or be slowed to last them by
-        at most SLOWEST. The request's `text` orders
-        the kind's clips (two wordings of one kind start at different clips) and the seed
-        takes the next: consecutive seeds, as variations are, take different clips while the
-        kind has enough."""
+        at most SLOWEST. gaits: only clips that travel (the start of a path). The request's
+        `text` orders the kind's clips (two wordings of one kind start at different clips) and
+        the seed takes the next: consecutive seeds, as variations are, take different clips
+        while the kind has enough."""
         pool, arms, donors = self._fitting(self.kind(parts, style), seconds), (), []
+        if gaits:
+            pool = [i for i in pool if _travels(self.clips[i][0])]
         if not pool:
             arms, pool, donors = self._composite(parts, style, seconds)
         if not pool:

@@ -149,23 +149,24 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
 
 def _memory_starts(req, periods, seeds, model, seconds):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
-    for a one-period request with no path, edit, keyframes or loop that one clip (or a gait
-    with a standing clip's arms) answers; else None. (A loop started from a clip, which does not loop, jumped at the seam: 2.8x
-    the acceleration there, against 1.4x from noise.)"""
-    if (req.trajectory is not None or req.edit is not None or req.keyframes or req.loop
-            or len(periods) != 1):
+    for a one-period request with no edit, keyframes or loop that one clip (or a gait with a
+    standing clip's arms) answers, and along a path only a gait; else None. (A loop started
+    from a clip, which does not loop, jumped at the seam: 2.8x the acceleration there,
+    against 1.4x from noise.)"""
+    if req.edit is not None or req.keyframes or req.loop or len(periods) != 1:
         return None
     bank = memory.of(model)
     if bank is None:
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
-    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said)
+    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said,
+                       gaits=req.trajectory is not None)
 
 
 def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init):
     """(K, L, F): what the network's rendering takes from the clips it started from
-    (memory.RENDER_STRENGTH), low-passed; zero on the ground position (the feet set it) and
-    the contacts."""
+    (memory.RENDER_STRENGTH), low-passed; zero on the ground position (the feet set it), the
+    contacts and whatever is known (a path's)."""
     rendered = _sample_windows(model, dataclasses.replace(req, steps=memory.RENDER_STEPS),
                                known, mask, vec, null, frame_period, seeds, None, x_init,
                                memory.RENDER_STRENGTH)
@@ -174,7 +175,7 @@ def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_ini
     for k in range(len(out)):
         out[k][:, ch] = P.gaussian((x_init[k] - rendered[k])[:, ch],
                                    memory.RENDER_SIGMA * model.fps)
-    return out
+    return np.where(mask, 0.0, out)
 
 
 def _init_features(m, L, fps_m, origin, yaw):
