@@ -77,6 +77,10 @@ def test_a_path_starts_from_a_gait_and_is_still_followed_exactly():
     assert m.meta["memory"] is not None and "walk" in m.meta["memory"]["file"]
     got = control_metrics(m, path)
     assert got["avg_err_m"] < 1e-6 and got["facing_err_max_deg"] < 1e-3, got
+    # a said distance is the path's to keep: the clip need not say it
+    assert started("a person walks forward 6 metres", seconds=5.0) != [None]
+    # only forward gaits: a backward walk's clip along its path slid and read as no gait
+    assert started("a person walks backward", seconds=5.0) == [None]
     # a path makes whatever it carries travel: a standing clip is no start for it
     assert started("a woman waves both hands", seconds=6.0) != [None]
     assert started("a woman waves both hands", seconds=6.0, trajectory=path) == [None]

@@ -55,6 +55,7 @@ LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times
 SLOWEST = 1.25         # ... and is slowed to last the request by at most this factor
 STRAIGHT_DEG = 20.0    # a gait loops only if it turns less (a looped turn would zigzag)
 LABELS = ("dataset", "content", "style", "file")
+FORWARD = "moves forward"  # the label trajectory text of the gaits a path may start from
 REBUILD = "python -m models.training.memory (make memory)"
 
 
@@ -137,15 +138,17 @@ class Memory(Index):
         """One Motion per seed to start from, `seconds` long, or None. A gait that keeps its
         heading may be looped; any other clip must last from `seconds` to LONGEST_CUT times
         that (a longer one, cut, would give its lead-in alone), or be slowed to last them by
-        at most SLOWEST. gaits: only clips that travel (the start of a path). The request's
+        at most SLOWEST. gaits: only clips that travel forward (the start of a path; a path
+        walked backward from a backward walk's clip slid twice as far, and half read as no
+        gait at all). The request's
         `text` orders the kind's clips (two wordings of one kind start at different clips) and
         the seed takes the next: consecutive seeds, as variations are, take different clips
         while the kind has enough."""
         pool, arms, donors = self._fitting(self.kind(parts, style), seconds), (), []
         if gaits:
-            pool = [i for i in pool if _travels(self.clips[i][0])]
+            pool = [i for i in pool if _forward(self.clips[i][0])]
         if not pool:
-            arms, pool, donors = self._composite(parts, style, seconds)
+            arms, pool, donors = self._composite(parts, style, seconds, gaits)
         if not pool:
             return None
         rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))
@@ -170,14 +173,15 @@ class Memory(Index):
     def _fitting(self, kind, seconds):
         return [i for i in kind if _fits(*self.clips[i], seconds)]
 
-    def _composite(self, parts, style, seconds):
+    def _composite(self, parts, style, seconds, forward=False):
         """(arms, gait clips, arm clips) for a request no one clip answers but a gait does
         outside one or both arms and a standing clip does in those arms, as the training
-        composites were made (a wave's arm on a walk); ((), [], []) where none does."""
+        composites were made (a wave's arm on a walk); ((), [], []) where none does.
+        forward: only gaits that travel forward."""
         for arms in (("right_arm",), ("left_arm",), ("left_arm", "right_arm")):
             rest = [p for p in PARTS if p not in arms]
             gaits = [i for i in self._fitting(self.kind(parts, style, rest), seconds)
-                     if _travels(self.clips[i][0])]
+                     if (_forward if forward else _travels)(self.clips[i][0])]
             donors = [i for i in self._fitting(self.kind(parts, style, arms), seconds)
                       if not _travels(self.clips[i][0])]
             if gaits and donors:
@@ -213,6 +217,10 @@ def _unpack(z):
 
 def _duration(m):
     return (m.num_frames - 1) / m.fps
+
+
+def _forward(labels):
+    return label_parts(labels)["trajectory"].startswith(FORWARD)
 
 
 def _travels(labels):

@@ -159,6 +159,8 @@ def _memory_starts(req, periods, seeds, model, seconds):
     if bank is None:
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
+    if req.trajectory is not None:       # the path says the distance: a clip need not
+        periods = compose.unsaid_distances(periods)
     return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said,
                        gaits=req.trajectory is not None)
 
