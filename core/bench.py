@@ -233,11 +233,14 @@ def run_row(name, generate, tasks, captions, ev, reference, timeline=()):
 
 SPEED_TEXTS = ("a person walks forward and waves", "a man jogs then raises both hands",
                "an old woman walks slowly and turns left")
+# texts one clip of the data answers: the shipped generator starts them from its motion bank
+# (core.generate.memory), which costs a render pass more than the texts above
+BANK_TEXTS = ("a person walks forward", "an old man walks forward", "a person runs forward")
 
 
 def speed(generate):
     """Seconds per sample for 2, 6 and 10 s motions (median of 3 different texts, so no
-    text-encoder cache hit), and the stages of the 6 s ones when the generator reports them
+    text-encoder cache hit; 10 s also for 3 texts the motion bank answers), and the stages of the 6 s ones when the generator reports them
     in meta["timing"] (text encoding, sampling, post-processing)."""
     out, stages = {}, []
     for secs in (2.0, 6.0, 10.0):
@@ -253,6 +256,9 @@ def speed(generate):
         out[f"{secs:g}s"] = float(np.median(runs))
     task = {"id": "speed", "kind": "speed", "expect": {}, "seconds": 6.0, "variations": 4}
     out["4x6s"] = _median_time(generate, [dict(task, text=t) for t in SPEED_TEXTS])
+    task = {"id": "speed", "kind": "speed", "expect": {}, "seconds": 10.0}
+    out["10s_bank"] = _median_time(generate, [dict(task, text=f"{t} (10 s)")
+                                              for t in BANK_TEXTS])
     task = {"id": "speed", "kind": "speed", "expect": {}, "seconds": 10.0, "preset": "draft"}
     out["10s_draft"] = _median_time(generate, [dict(task, text=t + " (draft)")
                                                for t in SPEED_TEXTS])
@@ -417,17 +423,18 @@ def report(result):
              "keyframes, loops, 4 variations, paths run):", "",
              _table([r for r in rows if "seq_period_acc" in r], bench_timeline.COLUMNS), "",
              "Seconds per sample (stages of the 6 s samples: text encoding, sampling, "
-             "post-processing; 4 variations of 6 s in one call; the draft preset; the whole "
-             "`python -m core generate` process for 10 s):", "",
-             "| row | 2 s | 6 s | 10 s | 6 s text | 6 s sample | 6 s post | 4 x 6 s | 10 s draft "
-             "| CLI 10 s |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "post-processing; 10 s for texts the motion bank answers; 4 variations of 6 s in "
+             "one call; the draft preset; the whole `python -m core generate` process for "
+             "10 s):", "",
+             "| row | 2 s | 6 s | 10 s | 6 s text | 6 s sample | 6 s post | 10 s bank | 4 x 6 s "
+             "| 10 s draft | CLI 10 s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in speed_rows:
         sp = r["speed"]
         lines.append(f"| {r['name']} | " + " | ".join(
             "-" if sp.get(k) is None else f"{sp[k]:.4f}"
-            for k in ("2s", "6s", "10s", "6s_text", "6s_sample", "6s_post", "4x6s",
-                      "10s_draft", "cli_10s")) + " |")
+            for k in ("2s", "6s", "10s", "6s_text", "6s_sample", "6s_post", "10s_bank",
+                      "4x6s", "10s_draft", "cli_10s")) + " |")
     lines += ["", END]
     return "\n".join(lines)
 
