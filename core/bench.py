@@ -240,8 +240,9 @@ BANK_TEXTS = ("a person walks forward", "an old man walks forward", "a person ru
 
 def speed(generate):
     """Seconds per sample for 2, 6 and 10 s motions (median of 3 different texts, so no
-    text-encoder cache hit; 10 s also for 3 texts the motion bank answers), and the stages of the 6 s ones when the generator reports them
-    in meta["timing"] (text encoding, sampling, post-processing)."""
+    text-encoder cache hit; 10 s also for 3 texts the motion bank answers), and the stages
+    of the 6 s ones when the generator reports them in meta["timing"] (text encoding,
+    sampling, post-processing)."""
     out, stages = {}, []
     for secs in (2.0, 6.0, 10.0):
         runs = []

@@ -6,11 +6,11 @@ A request starts from a clip when one clip of the data answers it part by part: 
 each of its seven part texts matching the clip's (its labels' part texts,
 core.text.captions.label_parts) at text-encoder cosine >= MIN_MATCH, the same style ("normal"
 where none is said), and no edit, keyframes or loop (the caller checks those); along a path,
-only a gait. Where no one clip does, a gait that answers all but one or both arms, with those
-arms of a standing clip that answers them, is the start ("walks forward while waving the right
-hand": a walk with a wave's arm, as the training composites were made). The clip is noised to
-STRENGTH and denoised with the request's own text, so the network still makes the
-motion; the clip gives it the style and stride that the network alone renders poorly
+only a forward gait. Where no one clip does, a gait that answers all but one or both arms,
+with those arms of a standing clip that answers them, is the start ("walks forward while
+waving the right hand": a walk with a wave's arm, as the training composites were made). The
+clip is noised to STRENGTH and denoised with the request's own text, so the network still
+makes the motion; the clip gives it the style and stride that the network alone renders poorly
 (BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). What the network's
 rendering takes from the clip is then given back (RENDER_STRENGTH; pipeline._render_error).
 A clip shorter than the request is looped only where it is a gait that keeps its heading; any
@@ -134,21 +134,20 @@ class Memory(Index):
             raise MotionError(f"{self.path}: corrupt motion bank ({type(e).__name__}: {e}; "
                               f"rebuild it with: {REBUILD})") from None
 
-    def starts(self, parts, style, seeds, seconds, text="", gaits=False):
+    def starts(self, parts, style, seeds, seconds, text="", forward=False):
         """One Motion per seed to start from, `seconds` long, or None. A gait that keeps its
         heading may be looped; any other clip must last from `seconds` to LONGEST_CUT times
         that (a longer one, cut, would give its lead-in alone), or be slowed to last them by
-        at most SLOWEST. gaits: only clips that travel forward (the start of a path; a path
+        at most SLOWEST. forward: only clips that travel forward (the start of a path; a path
         walked backward from a backward walk's clip slid twice as far, and half read as no
-        gait at all). The request's
-        `text` orders the kind's clips (two wordings of one kind start at different clips) and
-        the seed takes the next: consecutive seeds, as variations are, take different clips
-        while the kind has enough."""
+        gait at all). The request's `text` orders the kind's clips (two wordings of one kind
+        start at different clips) and the seed takes the next: consecutive seeds, as
+        variations are, take different clips while the kind has enough."""
         pool, arms, donors = self._fitting(self.kind(parts, style), seconds), (), []
-        if gaits:
+        if forward:
             pool = [i for i in pool if _forward(self.clips[i][0])]
         if not pool:
-            arms, pool, donors = self._composite(parts, style, seconds, gaits)
+            arms, pool, donors = self._composite(parts, style, seconds, forward)
         if not pool:
             return None
         rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))

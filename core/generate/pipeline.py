@@ -150,7 +150,7 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
 def _memory_starts(req, periods, seeds, model, seconds):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
     for a one-period request with no edit, keyframes or loop that one clip (or a gait with a
-    standing clip's arms) answers, and along a path only a gait; else None. (A loop started
+    standing clip's arms) answers, and along a path only a forward gait; else None. (A loop started
     from a clip, which does not loop, jumped at the seam: 2.8x the acceleration there,
     against 1.4x from noise.)"""
     if req.edit is not None or req.keyframes or req.loop or len(periods) != 1:
@@ -162,7 +162,7 @@ def _memory_starts(req, periods, seeds, model, seconds):
     if req.trajectory is not None:       # the path says the distance: a clip need not
         periods = compose.unsaid_distances(periods)
     return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said,
-                       gaits=req.trajectory is not None)
+                       forward=req.trajectory is not None)
 
 
 def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init):
