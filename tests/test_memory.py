@@ -51,11 +51,12 @@ def test_a_wave_on_a_gait_starts_from_a_gait_with_a_waving_clips_arms(bank, text
     assert said["arms"]["parts"] == arms
     gait = next(c for lb, c in bank.clips if (lb["file"], lb["mirrored"]) == (
         said["file"], said["mirrored"]))
-    donor = next(c for lb, c in bank.clips if (lb["file"], lb["mirrored"]) == (
+    dlb, donor = next((lb, c) for lb, c in bank.clips if (lb["file"], lb["mirrored"]) == (
         said["arms"]["file"], said["arms"]["mirrored"]))
     arm = [j for a in arms for j in PART_INDICES[a] if j != 0]
     rest = [j for j in range(NUM_JOINTS) if j not in arm]
     n = m.num_frames
+    donor = memory._slowed(dlb, donor, (n - 1) / m.fps)    # the arms' take, slowed to fit
     assert np.array_equal(m.rotations[:, arm], donor.rotations[:n, arm])
     assert np.array_equal(m.rotations[:gait.num_frames, rest], gait.rotations[:n, rest])
     assert started(text, seconds=6.0)[0]["arms"]["parts"] == arms
@@ -102,7 +103,7 @@ def test_edits_keyframes_and_loops_start_from_noise():
 def test_a_turn_is_never_looped_and_a_long_clip_never_cut_to_its_lead_in(bank):
     turn = decompose("a person walks forward turning left")["periods"][0]["parts"]
     kind = bank.kind(turn, None)
-    assert kind and all(memory._turn(bank.clips[i][1]) > 45 for i in kind)
+    assert kind and all(memory.turn(bank.clips[i][1]) > 45 for i in kind)
     longest = max(memory._duration(bank.clips[i][1]) for i in kind)
     assert bank.starts(turn, None, [0], longest * memory.SLOWEST + 0.5) is None  # would zigzag
     kick = decompose("a person kicks with the right leg")["periods"][0]["parts"]
@@ -141,12 +142,63 @@ def test_a_clip_a_little_shorter_than_the_request_is_slowed_to_last_it(bank):
         assert bank.starts(parts, None, [0], longest * memory.SLOWEST + 0.2) is None
 
 
+def test_the_request_takes_the_take_nearest_its_length(bank):
+    """A take's length goes with its tempo: a long raise is a slow one."""
+    parts = decompose("a person raises the right hand")["periods"][0]["parts"]
+    lengths = sorted({memory._duration(bank.clips[i][1]) for i in bank.kind(parts, None)})
+    assert lengths[-1] - lengths[0] > 0.3                 # the bank keeps short and long takes
+    for seconds in (lengths[0], lengths[-1], lengths[-1] * 1.2):
+        starts = bank.starts(parts, None, [0, 1, 2], seconds, "a person raises the right hand")
+        took = [memory._duration(next(c for lb, c in bank.clips if lb["file"] == m.meta[
+            "memory"]["file"] and lb["mirrored"] == m.meta["memory"]["mirrored"]))
+            for m in starts]
+        assert took == sorted(took, key=lambda d: abs(d - seconds))
+        assert abs(took[0] - seconds) == min(abs(d - seconds) for d in lengths)
+    # a looped gait's take length is how long it was captured, not its tempo: the text orders
+    walk = decompose("a person walks forward")["periods"][0]["parts"]
+    firsts = {bank.starts(walk, None, [0], s, "a person walks forward")[0].meta["memory"][
+        "file"] for s in (2.0, 6.0, 20.0)}
+    assert len(firsts) == 1
+
+
+def test_the_bank_keeps_takes_spread_over_their_lengths():
+    from types import SimpleNamespace
+
+    from models.training.memory import pick
+    clips = [SimpleNamespace(labels={"content": "wave", "style": "normal", "file": f"{n}.bvh",
+                                     "mirrored": False},
+                             motion=SimpleNamespace(num_frames=n)) for n in range(40, 10, -1)]
+    assert [m.num_frames for _, m in pick(clips, 3)] == [16, 26, 36]
+    assert [m.num_frames for _, m in pick(clips[:2], 3)] == [39, 40]
+
+
 def test_a_style_given_in_other_words_finds_its_clips(bank):
     walk = decompose("a person walks forward")["periods"][0]["parts"]
     for word in ("cheerful", "Happy", "happily"):
         got = {bank.clips[i][0]["style"] for i in bank.kind(walk, word)}
         assert got == {"happy"}, word
 
+
+
+@pytest.mark.parametrize("counted,plain", [
+    ("a person waves the right hand 9 times", "a person waves the right hand"),
+    ("a tired woman waves both hands four times", "a tired woman waves both hands"),
+    ("a man waves the left hand twice while walking forward",
+     "a man waves the left hand while walking forward")])
+def test_a_said_count_finds_the_kind_its_action_is(bank, counted, plain):
+    """No clip's label says how many times; a clip that lasts the request repeats about as
+    often (bench captions: 1.0 waves off the said count from the bank, 2.1 from noise)."""
+    ds = [decompose(t) for t in (counted, plain)]
+    assert any(t.endswith(("times", "twice")) for t in ds[0]["periods"][0]["parts"].values())
+    got = [bank.kind(d["periods"][0]["parts"], d["style"]) or
+           bank._composite(d["periods"][0]["parts"], d["style"], 6.0)[1] for d in ds]
+    assert got[0] and got[0] == got[1]
+
+
+def test_a_said_manner_is_still_matched_with_it(bank):
+    """The labels' own texts say manners ("moves forward quickly"), so a run stays a run."""
+    run = decompose("a person runs forward")["periods"][0]["parts"]
+    assert {bank.clips[i][0]["content"] for i in bank.kind(run, None)} == {"run"}
 
 def test_a_clip_is_looped_only_where_it_travels(bank):
     parts = decompose("a person raises the right hand")["periods"][0]["parts"]
@@ -166,8 +218,9 @@ def test_the_seed_picks_the_clip_and_the_same_seed_gives_the_same_bits():
     a, b = generate(Request(**kw)), generate(Request(**kw))
     assert all(np.array_equal(x.rotations, y.rotations) for x, y in zip(a, b))
     assert [m.meta["memory"] for m in a] == [m.meta["memory"] for m in b]
-    picked = [(m.meta["memory"]["file"], m.meta["memory"]["mirrored"]) for m in a]
-    assert len(set(picked)) == 3                      # variations start from different clips
+    picked = [m.meta["memory"]["file"] for m in a]
+    assert len(set(picked)) == 3              # variations start from different takes, not
+                                              # from one take and its mirror
     (single,) = generate(Request(**dict(kw, variations=1, seed=5)))
     assert np.array_equal(single.rotations, a[1].rotations)       # variation k = seed + k
     assert not np.allclose(a[0].rotations, a[1].rotations)

@@ -5,23 +5,27 @@ when a request starts from one of them instead of from pure noise.
 A request starts from a clip when one clip of the data answers it part by part: one period,
 each of its seven part texts matching the clip's (its labels' part texts,
 core.text.captions.label_parts) at text-encoder cosine >= MIN_MATCH, the same style ("normal"
-where none is said), and no edit, keyframes or loop (the caller checks those); along a path,
-only a forward gait. Where no one clip does, a gait that answers all but one or both arms,
-with those arms of a standing clip that answers them, is the start ("walks forward while
-waving the right hand": a walk with a wave's arm, as the training composites were made). The
-clip is noised to STRENGTH and denoised with the request's own text, so the network still
-makes the motion; the clip gives it the style and stride that the network alone renders poorly
-(BENCHMARKS.md, "Starting from real motion"; `tools/init_check.py`). What the network's
-rendering takes from the clip is then given back (RENDER_STRENGTH; pipeline._render_error).
-A clip shorter than the request is looped only where it is a gait that keeps its heading; any
-other clip must last from the request's length to LONGEST_CUT times it, so a raise is never
-raised twice, a turn never zigzags and a short request never gets a long clip's lead-in
-alone. A clip a little shorter than the request is slowed to last it (at most SLOWEST).
+where none is said; a said count is left out, as no label says one), and no edit, keyframes or
+loop (the caller checks those); along a path, only a forward gait. Where no one clip does, a
+gait that answers all but one or both arms, with those arms of a standing clip that answers
+them, is the start ("walks forward while waving the right hand": a walk with a wave's arm, as
+the training composites were made). The clip is noised to STRENGTH and denoised with the
+request's own text, so the network still makes the motion; the clip gives it the style and
+stride that the network alone renders poorly (BENCHMARKS.md, "Starting from real motion";
+`tools/init_check.py`). What the network's rendering takes from the clip is then given back
+(RENDER_STRENGTH; pipeline._render_error). A clip shorter than the request is looped only where
+it is a gait that keeps its heading; any other clip must last from the request's length to
+LONGEST_CUT times it, so a raise is never raised twice, a turn never zigzags and a short
+request never gets a long clip's lead-in alone. A clip a little shorter than the request is
+slowed to last it (at most SLOWEST). The take nearest the request's length comes first: a
+take's length goes with its tempo (a long raise is a slow one), and the bank keeps a short, a
+typical and a long take of each kind.
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
 """
 import json
+import re
 import threading
 import zlib
 from pathlib import Path
@@ -35,6 +39,7 @@ from ..motion import Motion
 from ..skeleton import NUM_JOINTS, PARTS
 from ..text.captions import canonical_style, label_parts
 from ..text.schema import style_name
+from ..text import vocabulary as V
 from ..text.vocabulary import IDLE
 from .retrieval import loop_to_length, paste_parts
 
@@ -67,8 +72,7 @@ def pack(clips, fps=FPS):
     (the quaternions' changes modulo 256)."""
     rot, root, lengths, offsets, labels = [], [], [], [], []
     for lb, m in clips:
-        at = np.arange(0.0, m.num_frames - 1 + 1e-9, m.fps / fps)
-        idx = np.round(at).astype(int)
+        idx = stored_frames(m, fps)
         q = Q.make_continuous(m.rotations[idx])
         r = m.root_translation[idx] - np.r_[m.root_translation[0, :2], 0.0]
         steps = np.diff(np.round(r / ROOT_UNIT).astype(np.int64), axis=0, prepend=0)
@@ -83,6 +87,11 @@ def pack(clips, fps=FPS):
             "root": np.concatenate(root).astype(np.int16),
             "lengths": np.array(lengths, np.int32), "offsets": np.stack(offsets),
             "labels": np.array(json.dumps(labels))}
+
+
+def stored_frames(m, fps=FPS):
+    """The frames of Motion `m` the bank stores at `fps`."""
+    return np.round(np.arange(0.0, m.num_frames - 1 + 1e-9, m.fps / fps)).astype(int)
 
 
 class Index:
@@ -114,7 +123,7 @@ class Index:
         if any(not isinstance(parts.get(p), str) for p in PARTS):
             return []
         emb = self._embeddings()
-        q = encode([parts[p] for p in PARTS])
+        q = encode([_uncounted(parts[p]) for p in PARTS])
         at = [PARTS.index(p) for p in only]
         score = {k: min(float(q[j] @ emb[k[j]]) for j in at) for k in self.part_keys}
         best = max(score, key=score.get)
@@ -140,9 +149,10 @@ class Memory(Index):
         that (a longer one, cut, would give its lead-in alone), or be slowed to last them by
         at most SLOWEST. forward: only clips that travel forward (the start of a path; a path
         walked backward from a backward walk's clip slid twice as far, and half read as no
-        gait at all). The request's `text` orders the kind's clips (two wordings of one kind
-        start at different clips) and the seed takes the next: consecutive seeds, as
-        variations are, take different clips while the kind has enough."""
+        gait at all). The clips nearest `seconds` in length come first (the request's `text`
+        orders those of one length: two wordings of one kind may start at different clips)
+        and the seed takes the next: consecutive seeds, as variations are, take different
+        clips while the kind has enough."""
         pool, arms, donors = self._fitting(self.kind(parts, style), seconds), (), []
         if forward:
             pool = [i for i in pool if _forward(self.clips[i][0])]
@@ -151,7 +161,8 @@ class Memory(Index):
         if not pool:
             return None
         rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))
-        order, donors = rng.permutation(pool), rng.permutation(donors) if arms else []
+        order = self._nearest(rng.permutation(pool), seconds)
+        donors = self._nearest(rng.permutation(donors), seconds) if arms else []
         fps = self.clips[pool[0]][1].fps
         n = int(np.ceil(seconds * fps - 1e-9)) + 1
         out = []
@@ -168,6 +179,22 @@ class Memory(Index):
             m.meta = {"memory": said}
             out.append(m)
         return out
+
+    def _nearest(self, clips, seconds):
+        """The clips by how far their length is from `seconds`, nearest first (looped gaits
+        and ties in the order given), each take before any take's mirror: a take's length
+        goes with its tempo, so the request's length picks the take that needs the least
+        slowing or cutting (FID 74 -> 59; BENCHMARKS.md), and variations start from different
+        takes (a walk and its mirror are half a stride apart)."""
+        def off(i):                     # a looped gait's length is how long it was taken
+            return 0.0 if _loops(*self.clips[i]) else abs(_duration(self.clips[i][1]) - seconds)
+
+        seen, takes, mirrors = set(), [], []
+        for i in sorted(clips, key=off):
+            file = self.clips[i][0]["file"]
+            (mirrors if file in seen else takes).append(i)
+            seen.add(file)
+        return takes + mirrors
 
     def _fitting(self, kind, seconds):
         return [i for i in kind if _fits(*self.clips[i], seconds)]
@@ -186,6 +213,19 @@ class Memory(Index):
             if gaits and donors:
                 return arms, gaits, donors
         return (), [], []
+
+
+# How many times is said in a part text ("waves both hands 11 times") but never in a clip's
+# label: a clip of the kind that lasts the request repeats about as often.
+_COUNTS = re.compile(r"\s*\b(" + "|".join(sorted(
+    {re.escape(w) for w in list(V.REPEATS) + list(V.COUNT_WORDS.values())}, key=len,
+    reverse=True)) + r"|\d+ times)\b")
+
+
+def _uncounted(text):
+    """The part text without its said count: "waves both hands 11 times" -> "waves both
+    hands"."""
+    return _COUNTS.sub("", text).strip()
 
 
 def _unpack(z):
@@ -228,7 +268,7 @@ def _travels(labels):
 
 def _loops(labels, m):
     """A straight gait, which may be looped to any length."""
-    return _travels(labels) and _turn(m) < STRAIGHT_DEG
+    return _travels(labels) and turn(m) < STRAIGHT_DEG
 
 
 def _fits(labels, m, seconds):
@@ -245,9 +285,9 @@ def _slowed(labels, m, seconds):
     return Motion(m.fps * d / seconds, m.root_translation, m.rotations, m.offsets).resample(m.fps)
 
 
-def _turn(m):
-    """Degrees the clip's heading turns from its first frame to its last."""
-    d = Q.yaw(m.rotations[-1, 0]) - Q.yaw(m.rotations[0, 0])
+def turn(m, last=-1):
+    """Degrees the clip's heading turns from its first frame to its `last`."""
+    d = Q.yaw(m.rotations[last, 0]) - Q.yaw(m.rotations[0, 0])
     return abs(np.degrees(np.arctan2(np.sin(d), np.cos(d))))
 
 
