@@ -61,11 +61,12 @@ memory: setup dataset
 	$(BIN) -m models.training.memory --cache $(CACHE)
 
 # Scores real data, the retrieval baseline and the shipped generator (the product's sampler,
-# its draft preset of 4 steps, the retrieval-initialised variant, 10 steps, and four ablations:
-# no start from the motion bank, bank starts without their render error given back, guidance
-# on the pure-noise step, the network's own ground path); writes BENCHMARKS.md + JSON.
-GENERATORS := diffusion diffusion_draft retrieval_init diffusion_steps10 diffusion_no_memory \
-	diffusion_as_rendered diffusion_guided_from_start diffusion_network_path
+# its draft preset of 4 steps, the product asked for style "any", the retrieval-initialised
+# variant, 10 steps, and four ablations: no start from the motion bank, bank starts without
+# their render error given back, guidance on the pure-noise step, the network's own ground
+# path); writes BENCHMARKS.md + JSON.
+GENERATORS := diffusion diffusion_draft diffusion_any_style retrieval_init diffusion_steps10 \
+	diffusion_no_memory diffusion_as_rendered diffusion_guided_from_start diffusion_network_path
 bench: dataset
 	$(BIN) -m core bench --cache $(CACHE) $(foreach g,$(GENERATORS),--generator core.generate.adapters:$(g))
 

@@ -86,7 +86,8 @@ class MotionSettings(bpy.types.PropertyGroup):
                            description="What the character does, e.g. 'a tired man walks "
                                        "forward, then waves'")
     style: StringProperty(name="Style", description="Style word (tired, happy, elderly, ...); "
-                          "empty: from the prompt")
+                          "empty: from the prompt; 'any': from the prompt, or where it names "
+                          "none, any style the data has for the action")
     periods: StringProperty(name="Periods", description="The decomposition's periods (JSON), "
                             "shown in the Prompt panel", options={'SKIP_SAVE'})
 

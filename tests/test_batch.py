@@ -211,9 +211,12 @@ def test_interrupted_run_finishes_the_rest(tmp_path, workers):
             for i in range(8)]
     jobs = write_jobs(tmp_path, good=good, bad={})
     out = tmp_path / "out"
+    # SIGINT as a terminal's: a test run started in the background (`make test &`) ignores
+    # it, and a child would inherit that
     p = subprocess.Popen([str(PYTHON), "-m", "core", "batch", str(jobs), "--out", str(out),
                           "--workers", str(workers)], cwd=ROOT, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not list(out.glob("*/job.json")):
         time.sleep(0.05)

@@ -195,6 +195,28 @@ def test_a_said_count_finds_the_kind_its_action_is(bank, counted, plain):
     assert got[0] and got[0] == got[1]
 
 
+def test_any_style_starts_from_takes_of_every_style_where_the_text_says_none(bank):
+    """Style "any" (vocabulary.ANY_STYLE): the data's takes of every style, nearest the length
+    first; the network is told no style, and a style the text says still decides."""
+    from core.generate import compose
+    from core.text.vocabulary import ANY_STYLE
+    raise_ = decompose("a person raises the left hand")["periods"][0]["parts"]
+    normal, every = bank.kind(raise_, None), bank.kind(raise_, ANY_STYLE)
+    assert set(normal) < set(every)
+    assert len({bank.clips[i][0]["style"] for i in every}) >= 4
+    longest = max(memory._duration(bank.clips[i][1]) for i in normal)
+    seconds = longest * memory.SLOWEST + 1.0           # no normal take lasts it
+    text = "a person raises the left hand"
+    assert started(text, seconds=seconds)[0] is None
+    got = started(text, seconds=seconds, style="Any", variations=2)
+    assert all(g is not None and g["style"] != "normal" for g in got)
+    assert compose.plan(Request(text=text, style=ANY_STYLE)) == compose.plan(Request(text=text))
+    tired = started("a tired man walks forward", seconds=4.0, style=ANY_STYLE, variations=3)
+    assert {g["style"] for g in tired} == {"tired"}
+    assert started("a person walks forward", style=ANY_STYLE, variations=3) != \
+        started("a person walks forward", variations=3)
+
+
 def test_a_said_manner_is_still_matched_with_it(bank):
     """The labels' own texts say manners ("moves forward quickly"), so a run stays a run."""
     run = decompose("a person runs forward")["periods"][0]["parts"]
@@ -387,9 +409,11 @@ def test_the_command_line_says_which_clip_it_started_from(tmp_path):
     import sys
     from conftest import ROOT
 
-    def run(text):
+    def run(text, *more):
         return subprocess.run([sys.executable, "-m", "core", "generate", "--text", text,
-                               "--seconds", "2", "--out", str(tmp_path / "m.npz")], cwd=ROOT,
-                              capture_output=True, text=True, check=True).stdout
+                               "--seconds", "2", *more, "--out", str(tmp_path / "m.npz")],
+                              cwd=ROOT, capture_output=True, text=True, check=True).stdout
     assert "; started from dataset-" in run("a tired man walks forward")
     assert "started from" not in run("a person walks sideways to the left")
+    assert "started from" in run("a person raises the left hand", "--style", "any",
+                                 "--seconds", "6")              # the last --seconds counts

@@ -7,9 +7,11 @@ For each of the bench's held-out captions (core.bench.caption_tasks), a training
 random among those of the caption's clip's content and style (of its content alone where the
 training split has none of that style), cut or looped to the caption's length, and FID
 against the val split as `make bench` computes it, for --draws draws; the same with the
-content alone; and the held-out clips themselves. No generator runs: this says how much of
-FID a perfect sampler of the labels still leaves to what the captions' kinematic descriptions
-and the clips' own details say.
+content alone; the same clips time-warped to last the caption's length instead (their frames
+resampled onto it, so a clip starts and ends on its own poses); the clip of the content and
+style nearest the caption's length, cut or looped and time-warped; and the held-out clips
+themselves. No generator runs: this says how much of FID a perfect sampler of the labels
+still leaves to what the captions' kinematic descriptions and the clips' own details say.
 """
 import argparse
 import sys
@@ -24,13 +26,32 @@ from core import metrics as M  # noqa: E402
 from core.dataset import load  # noqa: E402
 from core.evaluate import get_evaluator  # noqa: E402
 from core.generate.retrieval import loop_to_length  # noqa: E402
+from core.motion import Motion  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 
 
 def draw(pool, n, rng):
-    """A clip of the pool at random, cut or looped to n frames. (Preferring clips at least n
-    long would bias the draw: a clip's length goes with its style, slow styles last longer.)"""
-    return loop_to_length(pool[int(rng.integers(len(pool)))].motion, n)
+    """A clip of the pool at random. (Preferring clips at least n frames long would bias the
+    draw: a clip's length goes with its style, slow styles last longer.)"""
+    return pool[int(rng.integers(len(pool)))].motion
+
+
+def nearest(pool, n, rng):
+    """The clip of the pool whose length is nearest n frames (ties: the first)."""
+    return min(pool, key=lambda c: abs(c.motion.num_frames - n)).motion
+
+
+def cut(m, n):
+    """Cut or looped to n frames."""
+    return loop_to_length(m, n)
+
+
+def warped(m, n):
+    """Time-warped to n frames: its frames resampled onto the longer or shorter time."""
+    if n < 2 or m.num_frames < 2:
+        return cut(m, n)
+    return cut(Motion(m.fps * (m.num_frames - 1) / (n - 1), m.root_translation, m.rotations,
+                      m.offsets).resample(m.fps), n)
 
 
 def main(argv=None):
@@ -54,15 +75,26 @@ def main(argv=None):
     pools = {"content and style": lambda lb: (by_style[(lb["content"], lb["style"])]
                                               or by_content[lb["content"]]),
              "content alone": lambda lb: by_content[lb["content"]]}
-    for name, pool in pools.items():
-        fids = []
-        for d in range(args.draws):
-            rng = np.random.default_rng(d)
-            picked = [draw(pool(lb), int(round(t["seconds"] * t["real"].fps)), rng)
-                      for t, lb in zip(captions, labels)]
-            fids.append(M.fid(ev.embed(picked), reference))
-        print(f"training clips of the caption's {name}, {args.draws} draws: "
-              + " / ".join(f"{f:.1f}" for f in fids) + f" (mean {np.mean(fids):.1f})")
+    ways = [("drawn", draw, "cut or looped", cut, args.draws),
+            ("drawn", draw, "time-warped", warped, args.draws),
+            ("nearest the caption's length", nearest, "cut or looped", cut, 1),
+            ("nearest the caption's length", nearest, "time-warped", warped, 1)]
+    for how, choose, fit_name, fit, draws in ways:
+        for name, pool in pools.items():
+            if how != "drawn" and name != "content and style":
+                continue
+            fids = []
+            for d in range(draws):
+                rng = np.random.default_rng(d)
+                picked = []
+                for t, lb in zip(captions, labels):
+                    n = int(round(t["seconds"] * t["real"].fps))
+                    picked.append(fit(choose(pool(lb), n, rng), n))
+                fids.append(M.fid(ev.embed(picked), reference))
+            print(f"training clips of the caption's {name}, {how}, {fit_name}"
+                  + (f", {draws} draws: " if draws > 1 else ": ")
+                  + " / ".join(f"{f:.1f}" for f in fids)
+                  + (f" (mean {np.mean(fids):.1f})" if draws > 1 else ""), flush=True)
     return 0
 
 

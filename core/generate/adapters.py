@@ -2,6 +2,8 @@
 
     diffusion            the product: DDIM from noise, the request's quality preset
     diffusion_draft      the draft preset (fewer steps, for speed)
+    diffusion_any_style  the product asked for style "any": a style the text does not say
+                         is drawn from the data's takes (core.generate.memory), not "normal"
     diffusion_steps4/10/20
                          the same network with 4, 10 or 20 sampler steps (ablation)
     retrieval_init       SDEdit: start from the retrieval baseline's clip, noise level 0.6
@@ -23,6 +25,7 @@ A bench task (core.bench) maps onto a Request field by field.
 import os
 from contextlib import contextmanager
 
+from ..text import vocabulary as V
 from . import pipeline, postprocess
 from .pipeline import generate
 from .request import PRESETS, Request
@@ -72,10 +75,17 @@ def diffusion_draft(task, seed=0):
     return _run(task, seed, preset="draft")
 
 
+def diffusion_any_style(task, seed=0):
+    """The product asked for style "any" (vocabulary.ANY_STYLE): where a text says no style,
+    a start from the data's takes of every style, not the normal one's."""
+    return _run(task, seed, style=V.ANY_STYLE)
+
+
 diffusion_steps4.name = "generator, 4 steps"
 diffusion_steps10.name = "generator, 10 steps"
 diffusion_steps20.name = "generator, 20 steps"
 diffusion_draft.name = f"generator, draft preset ({PRESETS['draft']['steps']} steps)"
+diffusion_any_style.name = 'generator, style "any" (a style the text leaves unsaid from the data)'
 
 
 @contextmanager

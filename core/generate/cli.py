@@ -25,7 +25,9 @@ def cli_arguments(parser):
     parser.add_argument("--part", action="append", default=[], metavar="PART=TEXT",
                         help=f"text for one body part ({', '.join(PARTS)}); repeatable; "
                              "overrides the decomposition's text for that part")
-    parser.add_argument("--style", default=None, help="style word (tired, happy, elderly, ...)")
+    parser.add_argument("--style", default=None,
+                        help="style word (tired, happy, elderly, ...); 'any': the text's, or "
+                             "where it says none, any style the data has for it")
     parser.add_argument("--seconds", type=float, default=6.0, help="length (default 6, max 60)")
     parser.add_argument("--fps", type=float, default=30.0, help="output frame rate (default 30)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")

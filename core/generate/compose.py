@@ -15,6 +15,7 @@ import numpy as np
 from ..skeleton import PARTS
 from ..text import vocabulary as V
 from ..text.captions import article, verb_phrases
+from ..text.schema import style_name
 from .sampler import Conditioning
 
 
@@ -36,11 +37,12 @@ def _plan(request):
     from ..text.decompose import decompose
     given = with_sides(request.parts)
     given = given if request.text else both_sides(given)
-    text = request.text or parts_sentence(given, request.style)
+    said = _said_style(request)
+    text = request.text or parts_sentence(given, said)
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
-        return [{"text": _styled("", request.style) or None, "parts": parts, "weight": 1.0}]
-    d = decompose(text, style=request.style)
+        return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
+    d = decompose(text, style=said)
     periods = _as_trained(d["periods"])
     style = d.get("style")
     out = []
@@ -114,9 +116,22 @@ LEFT_TO_THE_BODY = V.STILL_WORDS | {"hangs", "hang", "hanging", "rests", "rest",
 
 
 def style_of(request):
-    """The request's style, or the one its text says ("a tired man ...")."""
+    """The request's style, or the one its text says ("a tired man ..."); V.ANY_STYLE where
+    the request asks for any and its text says none."""
     from ..text.decompose import decompose
-    return request.style or (decompose(request.text).get("style") if request.text else None)
+    style = _said_style(request) or (
+        decompose(request.text).get("style") if request.text else None)
+    return style or (V.ANY_STYLE if _any_style(request) else None)
+
+
+def _any_style(request):
+    return style_name(request.style) == V.ANY_STYLE
+
+
+def _said_style(request):
+    """The style the request gives the network: none for V.ANY_STYLE (the text's own, else
+    the start's: core.generate.memory)."""
+    return None if _any_style(request) else request.style
 
 
 def with_sides(parts):

@@ -6,11 +6,12 @@ A request starts from a clip when one clip of the data answers it part by part: 
 each of its seven part texts matching the clip's (its labels' part texts,
 core.text.captions.label_parts) at text-encoder cosine >= MIN_MATCH, the same style ("normal"
 where none is said; a said count is left out, as no label says one), and no edit, keyframes or
-loop (the caller checks those); along a path, only a forward gait. Where no one clip does, a
-gait that answers all but one or both arms, with those arms of a standing clip that answers
-them, is the start ("walks forward while waving the right hand": a walk with a wave's arm, as
-the training composites were made). The clip is noised to STRENGTH and denoised with the
-request's own text, so the network still makes the motion; the clip gives it the style and
+loop (the caller checks those); along a path, only a forward gait. Asked for any style
+(V.ANY_STYLE) where the text says none, every style of the kind is a start. Where no one clip
+does, a gait that answers all but one or both arms, with those arms of a standing clip that
+answers them, is the start ("walks forward while waving the right hand": a walk with a wave's
+arm, as the training composites were made). The clip is noised to STRENGTH and denoised with
+the request's own text, so the network still makes the motion; the clip gives it the style and
 stride that the network alone renders poorly (BENCHMARKS.md, "Starting from real motion";
 `tools/init_check.py`). What the network's rendering takes from the clip is then given back
 (RENDER_STRENGTH; pipeline._render_error). A clip shorter than the request is looped only where
@@ -117,8 +118,8 @@ class Index:
 
     def kind(self, parts, style, only=PARTS):
         """Clip indices of the kind that answers every part text of `only` (cosine >=
-        MIN_MATCH) in `style` (a user's word or a label; None: normal), or [] where none
-        does."""
+        MIN_MATCH) in `style` (a user's word or a label; None: normal; V.ANY_STYLE: every
+        style the data has for it), or [] where none does."""
         from ..text.encoder import encode
         if any(not isinstance(parts.get(p), str) for p in PARTS):
             return []
@@ -129,6 +130,8 @@ class Index:
         best = max(score, key=score.get)
         if score[best] < MIN_MATCH:
             return []
+        if style_name(style) == V.ANY_STYLE:
+            return sorted(i for (k, _), clips in self.by_key.items() if k == best for i in clips)
         return self.by_key.get((best, canonical_style(style_name(style))), [])
 
 
@@ -169,7 +172,8 @@ class Memory(Index):
         for seed in seeds:
             lb, m = self.clips[order[seed % len(order)]]
             m = loop_to_length(_slowed(lb, m, (n - 1) / fps), n)
-            said = {"file": lb["file"], "mirrored": lb["mirrored"]}
+            said = {"file": lb["file"], "mirrored": lb["mirrored"],
+                    "style": V.STYLE_OF_LABEL.get(lb["style"], lb["style"])}
             if arms:
                 dlb, donor = self.clips[donors[seed % len(donors)]]
                 donor = _slowed(dlb, donor, (n - 1) / fps)
@@ -203,7 +207,9 @@ class Memory(Index):
         """(arms, gait clips, arm clips) for a request no one clip answers but a gait does
         outside one or both arms and a standing clip does in those arms, as the training
         composites were made (a wave's arm on a walk); ((), [], []) where none does.
-        forward: only gaits that travel forward."""
+        forward: only gaits that travel forward. V.ANY_STYLE is normal here: a gait and its
+        arms are of one style."""
+        style = None if style_name(style) == V.ANY_STYLE else style
         for arms in (("right_arm",), ("left_arm",), ("left_arm", "right_arm")):
             rest = [p for p in PARTS if p not in arms]
             gaits = [i for i in self._fitting(self.kind(parts, style, rest), seconds)

@@ -348,6 +348,10 @@ STYLES = {
                                 "like a delinquent", "like a hoodlum", "with a swagger")},
 }
 
+# A style a user may ask for that names none: the text's own style, or where the text says
+# none, any style the data has for what it does (core.generate.memory; "normal" otherwise).
+ANY_STYLE = "any"
+
 # Dataset style labels -> canonical style.
 STYLE_OF_LABEL = {name: name for name in STYLES}
 STYLE_OF_LABEL.update({"old": "elderly", "exhausted": "tired", "masculinity": "masculine"})
