@@ -314,6 +314,17 @@ def caption_tasks(clips, seed=None):
     return tasks
 
 
+def held_out_captions(cache, seed=None):
+    """(evaluator, its embeddings of the val split, the test split, caption_tasks of it): what
+    the tools that score FID on the bench's captions start from."""
+    from .dataset import load
+    from .evaluate import get_evaluator
+    ev = get_evaluator()
+    test = load(cache, "test")
+    return (ev, ev.embed([c.motion for c in load(cache, "val")]), test,
+            caption_tasks(test, seed))
+
+
 def real_for_tasks(clips, tasks):
     """One real held-out clip per content task (its content, and its style when asked)."""
     from .text.vocabulary import STYLE_OF_LABEL

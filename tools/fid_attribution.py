@@ -24,8 +24,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
 from core import bench  # noqa: E402
 from core import metrics as M  # noqa: E402
-from core.dataset import load  # noqa: E402
-from core.evaluate import get_evaluator  # noqa: E402
 from core.generate import memory  # noqa: E402
 from core.generate.sampler import get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
@@ -59,10 +57,7 @@ def main(argv=None):
     ap.add_argument("--list", action="store_true", help="name the captions of each group")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     args = ap.parse_args(argv)
-    ev = get_evaluator()
-    reference = ev.embed([c.motion for c in load(args.cache, "val")])
-    test = load(args.cache, "test")
-    captions = bench.caption_tasks(test)
+    ev, reference, test, captions = bench.held_out_captions(args.cache)
     labels = [c.labels for c in test if not c.labels["mirrored"]]     # as captioned
     bank = memory.of(get_model())
     gen = bench.load_generator(args.generator)

@@ -22,8 +22,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for `core`
 from core import bench  # noqa: E402
 from core import metrics as M  # noqa: E402
-from core.dataset import load  # noqa: E402
-from core.evaluate import get_evaluator  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
 from core.generate.pipeline import generate  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
@@ -58,10 +56,7 @@ def main(argv=None):
     ap.add_argument("--model", default=str(MODEL_DIR), help="a trained generator folder")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     args = ap.parse_args(argv)
-    ev = get_evaluator()
-    reference = ev.embed([c.motion for c in load(args.cache, "val")])
-    test = load(args.cache, "test")
-    captions = bench.caption_tasks(test)
+    ev, reference, test, captions = bench.held_out_captions(args.cache)
     contents = [c.labels["content"] for c in test if not c.labels["mirrored"]]  # as captioned
     styles = [c.labels["style"] for c in test if not c.labels["mirrored"]]
     model = get_model(args.model)

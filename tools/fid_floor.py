@@ -24,7 +24,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, 
 from core import bench  # noqa: E402
 from core import metrics as M  # noqa: E402
 from core.dataset import load  # noqa: E402
-from core.evaluate import get_evaluator  # noqa: E402
 from core.generate.retrieval import loop_to_length  # noqa: E402
 from core.motion import Motion  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
@@ -59,10 +58,8 @@ def main(argv=None):
     ap.add_argument("--draws", type=int, default=3, help="random draws per pool")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
     args = ap.parse_args(argv)
-    ev = get_evaluator()
-    reference = ev.embed([c.motion for c in load(args.cache, "val")])
-    test, train = load(args.cache, "test"), load(args.cache, "train")
-    captions = bench.caption_tasks(test)
+    ev, reference, test, captions = bench.held_out_captions(args.cache)
+    train = load(args.cache, "train")
     labels = [c.labels for c in test if not c.labels["mirrored"]]     # as captioned
     by_content, by_style = defaultdict(list), defaultdict(list)
     for c in train:
