@@ -179,7 +179,6 @@ def test_a_style_given_in_other_words_finds_its_clips(bank):
         assert got == {"happy"}, word
 
 
-
 @pytest.mark.parametrize("counted,plain", [
     ("a person waves the right hand 9 times", "a person waves the right hand"),
     ("a tired woman waves both hands four times", "a tired woman waves both hands"),
@@ -221,6 +220,7 @@ def test_a_said_manner_is_still_matched_with_it(bank):
     """The labels' own texts say manners ("moves forward quickly"), so a run stays a run."""
     run = decompose("a person runs forward")["periods"][0]["parts"]
     assert {bank.clips[i][0]["content"] for i in bank.kind(run, None)} == {"run"}
+
 
 def test_a_clip_is_looped_only_where_it_travels(bank):
     parts = decompose("a person raises the right hand")["periods"][0]["parts"]

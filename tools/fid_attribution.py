@@ -31,14 +31,19 @@ from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
 from fid_floor import cut, warped  # noqa: E402
 
 
-def best_take(bank, labels, seconds, fps):
-    """The bank's take of the clip's content and style nearest `seconds`, made to last them
-    at `fps`."""
+def takes_by_labels(bank):
+    """{(content, style label): [(labels, Motion)]} of the bank's takes (not their mirrors)."""
     takes = defaultdict(list)
     for lb, m in bank.clips:
         if not lb["mirrored"]:
             takes[(lb["content"], lb["style"])].append((lb, m))
-    pool = takes[(labels["content"], labels["style"])] or [
+    return takes
+
+
+def best_take(takes, labels, seconds, fps):
+    """The bank's take of the clip's content and style nearest `seconds`, made to last them
+    at `fps` (takes: takes_by_labels)."""
+    pool = takes.get((labels["content"], labels["style"])) or [
         t for (content, _), ts in takes.items() if content == labels["content"] for t in ts]
     lb, m = min(pool, key=lambda t: abs(memory._duration(t[1]) - seconds))
     n = int(round(seconds * fps))
@@ -59,10 +64,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     ev, reference, test, captions = bench.held_out_captions(args.cache)
     labels = [c.labels for c in test if not c.labels["mirrored"]]     # as captioned
-    bank = memory.of(get_model())
+    takes = takes_by_labels(memory.of(get_model()))
     gen = bench.load_generator(args.generator)
     made = [gen(t, bench.SEED) for t in captions]
-    best = [best_take(bank, lb, t["seconds"], t["real"].fps) for t, lb in zip(captions, labels)]
+    best = [best_take(takes, lb, t["seconds"], t["real"].fps) for t, lb in zip(captions, labels)]
     E, B = ev.embed(made), ev.embed(best)
     started = [m.meta.get("memory") for m in made]
     noise = np.array([s is None for s in started])

@@ -15,7 +15,7 @@ import numpy as np
 from ..skeleton import PARTS
 from ..text import vocabulary as V
 from ..text.captions import article, verb_phrases
-from ..text.schema import style_name
+from ..text.schema import asks_any_style
 from .sampler import Conditioning
 
 
@@ -121,17 +121,13 @@ def style_of(request):
     from ..text.decompose import decompose
     style = _said_style(request) or (
         decompose(request.text).get("style") if request.text else None)
-    return style or (V.ANY_STYLE if _any_style(request) else None)
-
-
-def _any_style(request):
-    return style_name(request.style) == V.ANY_STYLE
+    return style or (V.ANY_STYLE if asks_any_style(request.style) else None)
 
 
 def _said_style(request):
     """The style the request gives the network: none for V.ANY_STYLE (the text's own, else
     the start's: core.generate.memory)."""
-    return None if _any_style(request) else request.style
+    return None if asks_any_style(request.style) else request.style
 
 
 def with_sides(parts):

@@ -39,7 +39,7 @@ from ..errors import MotionError
 from ..motion import Motion
 from ..skeleton import NUM_JOINTS, PARTS
 from ..text.captions import canonical_style, label_parts
-from ..text.schema import style_name
+from ..text.schema import asks_any_style, style_name
 from ..text import vocabulary as V
 from ..text.vocabulary import IDLE
 from .retrieval import loop_to_length, paste_parts
@@ -130,7 +130,7 @@ class Index:
         best = max(score, key=score.get)
         if score[best] < MIN_MATCH:
             return []
-        if style_name(style) == V.ANY_STYLE:
+        if asks_any_style(style):
             return sorted(i for (k, _), clips in self.by_key.items() if k == best for i in clips)
         return self.by_key.get((best, canonical_style(style_name(style))), [])
 
@@ -209,7 +209,7 @@ class Memory(Index):
         composites were made (a wave's arm on a walk); ((), [], []) where none does.
         forward: only gaits that travel forward. V.ANY_STYLE is normal here: a gait and its
         arms are of one style."""
-        style = None if style_name(style) == V.ANY_STYLE else style
+        style = None if asks_any_style(style) else style
         for arms in (("right_arm",), ("left_arm",), ("left_arm", "right_arm")):
             rest = [p for p in PARTS if p not in arms]
             gaits = [i for i in self._fitting(self.kind(parts, style, rest), seconds)

@@ -45,6 +45,11 @@ def summary(periods):
     return parts
 
 
+def asks_any_style(style):
+    """Whether a user's style asks for any style the data has (V.ANY_STYLE, in any case)."""
+    return style_name(style) == V.ANY_STYLE
+
+
 def style_name(style):
     """A user's style (a dataset label, a style word or phrase, or free text) as the
     decomposition's "style": the canonical STYLES name when the words name one ("normal"
