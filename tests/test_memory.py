@@ -384,7 +384,7 @@ def test_a_start_from_the_bank_gets_back_what_the_network_renders_away(monkeypat
 
     def error(*a):
         out = real_error(*a)
-        seen["clip"], seen["error"] = a[-1][0], out[0]
+        seen["clip"], seen["error"] = a[-2][0], out[0]
         return out
     monkeypatch.setattr(pipeline, "_render_error", error)
     monkeypatch.setattr(pipeline, "_finish", lambda x, *a: (seen.setdefault("x", []).append(x),
@@ -402,6 +402,31 @@ def test_a_start_from_the_bank_gets_back_what_the_network_renders_away(monkeypat
     assert np.allclose(given - plain, err)
     # given back, the pose is nearer the clip the network started from
     assert (np.abs(given - clip)[:, pose].mean() < 0.9 * np.abs(plain - clip)[:, pose].mean())
+
+
+def test_a_start_from_the_bank_keeps_its_takes_swing(monkeypatch):
+    from core.skeleton import JOINTS
+    taken = []
+    real_starts = memory.Memory.starts
+    monkeypatch.setattr(memory.Memory, "starts", lambda self, *a, **k: (
+        taken.append(real_starts(self, *a, **k)), taken[-1])[1])
+
+    def swing(m):        # the wrists' speed about the pelvis, m/s (any heading)
+        m = m.resample(20.0)
+        p = m.positions()
+        rel = p[:, [JOINTS.index("left_wrist"), JOINTS.index("right_wrist")]] - p[:, :1]
+        return np.linalg.norm(np.diff(rel, axis=0), axis=-1).mean() * m.fps
+
+    req = Request(text="the regular figure waves both hands", seconds=6.7)
+    (m,) = generate(req)
+    take = taken[-1][0]
+    assert m.meta["memory"]["file"] == "dataset-2_wave-both-hands_normal_002"
+    assert swing(m) > 0.75 * swing(take)
+    # without the clip's faster motion given back, the network waves this take about half as
+    # fast as it was captured
+    monkeypatch.setattr(memory, "DETAIL_SIGMA", memory.DETAIL_SMOOTH)
+    (plain,) = generate(req)
+    assert swing(plain) < 0.65 * swing(take)
 
 
 def test_the_command_line_says_which_clip_it_started_from(tmp_path):

@@ -12,6 +12,13 @@ resampled onto it, so a clip starts and ends on its own poses); the clip of the 
 style nearest the caption's length, cut or looped and time-warped; and the held-out clips
 themselves. No generator runs: this says how much of FID a perfect sampler of the labels
 still leaves to what the captions' kinematic descriptions and the clips' own details say.
+
+A caption need not say its clip's style ("raises the left hand" for an elderly clip). The last
+two rows are the floor of a generator that knows only what the caption says: the clip of the
+content nearest the caption's length, time-warped, in the style the caption says (its
+decomposition's), and where it says none, normal (the product's default) or a style drawn as
+often as the training split has it for that content (style "any"), --draws draws.
+--caption-seed draws other captions for the same clips (core.bench.caption_tasks).
 """
 import argparse
 import sys
@@ -27,6 +34,8 @@ from core.dataset import load  # noqa: E402
 from core.generate.retrieval import loop_to_length  # noqa: E402
 from core.motion import Motion  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
+from core.text.decompose import decompose  # noqa: E402
+from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
 
 
 def draw(pool, n, rng):
@@ -57,8 +66,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--draws", type=int, default=3, help="random draws per pool")
     ap.add_argument("--cache", default=str(DEFAULT_CACHE), help="dataset cache (make dataset)")
+    ap.add_argument("--caption-seed", type=int, default=None,
+                    help="the captions' draw (default: the bench's)")
     args = ap.parse_args(argv)
-    ev, reference, test, captions = bench.held_out_captions(args.cache)
+    ev, reference, test, captions = bench.held_out_captions(args.cache, args.caption_seed)
     train = load(args.cache, "train")
     labels = [c.labels for c in test if not c.labels["mirrored"]]     # as captioned
     by_content, by_style = defaultdict(list), defaultdict(list)
@@ -92,7 +103,42 @@ def main(argv=None):
                   + (f", {draws} draws: " if draws > 1 else ": ")
                   + " / ".join(f"{f:.1f}" for f in fids)
                   + (f" (mean {np.mean(fids):.1f})" if draws > 1 else ""), flush=True)
+    said_style_rows(ev, reference, captions, labels, train, args.draws)
     return 0
+
+
+def said_style_rows(ev, reference, captions, labels, train, draws):
+    """The floor of a generator told only the caption: the training clip of the content
+    nearest the caption's length, time-warped, in the style the caption says, and where it
+    says none normal, or a style drawn by how often the training split has it."""
+    by_named, by_content = defaultdict(list), defaultdict(list)
+    for c in train:
+        by_content[c.labels["content"]].append(c)
+        by_named[(c.labels["content"], STYLE_OF_LABEL.get(c.labels["style"],
+                                                          c.labels["style"]))].append(c)
+    said = [decompose(t["text"]).get("style") for t in captions]
+    unsaid = sum(s is None for s in said)
+
+    def floor(style_of, rng):
+        picked = []
+        for t, lb, s in zip(captions, labels, said):
+            n = int(round(t["seconds"] * t["real"].fps))
+            pool = by_named[(lb["content"], s or style_of(lb, rng))] or by_content[lb["content"]]
+            picked.append(warped(nearest(pool, n, rng), n))
+        return M.fid(ev.embed(picked), reference)
+
+    def drawn(lb, rng):  # a clip of the content at random: its style as often as the data has it
+        same = by_content[lb["content"]]
+        c = same[int(rng.integers(len(same)))]
+        return STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"])
+
+    print(f"training clips of the caption's content nearest its length, time-warped, in the "
+          f"style it says ({unsaid} say none), there normal: "
+          f"{floor(lambda lb, rng: 'normal', None):.1f}", flush=True)
+    fids = [floor(drawn, np.random.default_rng(d)) for d in range(draws)]
+    print(f"the same, there a style drawn as often as the training split has it, {draws} "
+          f"draws: " + " / ".join(f"{f:.1f}" for f in fids) + f" (mean {np.mean(fids):.1f})",
+          flush=True)
 
 
 if __name__ == "__main__":

@@ -13,14 +13,15 @@ answers them, is the start ("walks forward while waving the right hand": a walk 
 arm, as the training composites were made). The clip is noised to STRENGTH and denoised with
 the request's own text, so the network still makes the motion; the clip gives it the style and
 stride that the network alone renders poorly (BENCHMARKS.md, "Starting from real motion";
-`tools/init_check.py`). What the network's rendering takes from the clip is then given back
-(RENDER_STRENGTH; pipeline._render_error). A clip shorter than the request is looped only where
-it is a gait that keeps its heading; any other clip must last from the request's length to
-LONGEST_CUT times it, so a raise is never raised twice, a turn never zigzags and a short
-request never gets a long clip's lead-in alone. A clip a little shorter than the request is
-slowed to last it (at most SLOWEST). The take nearest the request's length comes first: a
-take's length goes with its tempo (a long raise is a slow one), and the bank keeps a short, a
-typical and a long take of each kind.
+`tools/init_check.py`). What the network's rendering takes from the clip is then given back:
+a slow drift of the pose, and the clip's faster motion, such as a wave's swing
+(RENDER_STRENGTH, DETAIL_SIGMA; pipeline._render_error). A clip shorter than the request is
+looped only where it is a gait that keeps its heading; any other clip must last from the
+request's length to LONGEST_CUT times it, so a raise is never raised twice, a turn never
+zigzags and a short request never gets a long clip's lead-in alone. A clip a little shorter
+than the request is slowed to last it (at most SLOWEST). The take nearest the request's length
+comes first: a take's length goes with its tempo (a long raise is a slow one), and the bank
+keeps a short, a typical and a long take of each kind.
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
@@ -54,6 +55,12 @@ STRENGTH = 0.6         # the noise level the clip is started from (1 = pure nois
 RENDER_STRENGTH = 0.05
 RENDER_STEPS = 2
 RENDER_SIGMA = 0.1
+# ... and the sample lacks the clip's faster motion: a wave's swing comes back at half its
+# reach. The clip's motion between DETAIL_SMOOTH and DETAIL_SIGMA seconds (Gaussian widths) is
+# given back too (FID 59.0 -> 53.9; below DETAIL_SMOOTH are the 10 fps storage's steps: jerk
+# 69.5 -> 103 with them, 68.9 without). BENCHMARKS.md, "A take's swing given back".
+DETAIL_SMOOTH = 0.05
+DETAIL_SIGMA = 0.5
 FPS = 10.0             # storage rate: the sampler renders the detail
 PER_KIND = 3           # clips kept per content and style (the zip's size budget)
 ROOT_UNIT = 1e-3       # metres per stored root step (int16)

@@ -127,7 +127,7 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
                         x_init, strength, span, _unguided(req))
     if starts is not None:
-        x += _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init)
+        x += _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init, x)
     t2 = time.perf_counter()
 
     _report(progress, 0.95, "post-processing")
@@ -165,18 +165,23 @@ def _memory_starts(req, periods, seeds, model, seconds):
                        forward=req.trajectory is not None)
 
 
-def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init):
-    """(K, L, F): what the network's rendering takes from the clips it started from
-    (memory.RENDER_STRENGTH), low-passed; zero on the ground position (the feet set it), the
-    contacts and whatever is known (a path's)."""
+def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init, x):
+    """(K, L, F): what the network's rendering of sample `x` takes from the clips it started
+    from, to add to it: the clip minus its render (memory.RENDER_STRENGTH), low-passed (a slow
+    drift of the pose), and the clip's own motion between memory.DETAIL_SMOOTH and
+    DETAIL_SIGMA seconds, which the sample lacks (a wave's swing, which the network halves;
+    below DETAIL_SMOOTH, the bank's 10 fps storage steps). Zero on the ground position (the
+    feet set it), the contacts and whatever is known (a path's)."""
     rendered = _sample_windows(model, dataclasses.replace(req, steps=memory.RENDER_STEPS),
                                known, mask, vec, null, frame_period, seeds, None, x_init,
                                memory.RENDER_STRENGTH)
     ch = np.r_[R.ROOT.start + 2:R.CONTACTS.start]
     out = np.zeros_like(x_init)
     for k in range(len(out)):
-        out[k][:, ch] = P.gaussian((x_init[k] - rendered[k])[:, ch],
-                                   memory.RENDER_SIGMA * model.fps)
+        drift = P.gaussian((x_init[k] - rendered[k])[:, ch], memory.RENDER_SIGMA * model.fps)
+        lacking = (x_init[k] - x[k])[:, ch] - drift
+        out[k][:, ch] = drift + P.gaussian(lacking, memory.DETAIL_SMOOTH * model.fps) \
+            - P.gaussian(lacking, memory.DETAIL_SIGMA * model.fps)
     return np.where(mask, 0.0, out)
 
 
