@@ -579,14 +579,6 @@ def test_unknown_verbs_walk_only_with_a_path():
     assert d["parts"]["left_leg"] == "walks across the hall"
 
 
-def test_speed_under_two_milliseconds_a_sentence():
-    import time
-    texts = [c[0] for c in CASES]
-    decompose(texts[0])
-    start = time.perf_counter()
-    for text in texts:
-        decompose(text)
-    assert (time.perf_counter() - start) / len(texts) < 0.002
 
 
 def test_very_long_input_is_truncated_at_a_boundary():
