@@ -360,9 +360,8 @@ def real_row(ev, clips, tasks, captions, reference):
 def drop_unseen_styles(clips, tasks):
     """Style is scored only where the held-out data has that content in that style, for
     every row alike (the evaluator cannot be checked elsewhere)."""
-    from .text.vocabulary import STYLE_OF_LABEL
-    have = {(c.labels["content"], STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"]))
-            for c in clips}
+    from .text.captions import style_of_label
+    have = {(c.labels["content"], style_of_label(c.labels["style"])) for c in clips}
     for t in tasks:
         e = t["expect"]
         if "style" in e and (e.get("content"), e["style"]) not in have:

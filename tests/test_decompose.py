@@ -579,8 +579,6 @@ def test_unknown_verbs_walk_only_with_a_path():
     assert d["parts"]["left_leg"] == "walks across the hall"
 
 
-
-
 def test_very_long_input_is_truncated_at_a_boundary():
     text = "a man walks forward, then waves his left hand. " * 200
     d = decompose(text)

@@ -27,7 +27,7 @@ from core import metrics as M  # noqa: E402
 from core.generate import memory  # noqa: E402
 from core.generate.sampler import get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
-from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
+from core.text.captions import style_of_label  # noqa: E402
 from fid_floor import cut, warped  # noqa: E402
 
 
@@ -51,10 +51,6 @@ def best_take(takes, labels, seconds, fps):
     return cut(m, n) if memory._loops(lb, m) else warped(m, n)
 
 
-def style(label):
-    return STYLE_OF_LABEL.get(label, label)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generator", default="core.generate.adapters:diffusion",
@@ -71,7 +67,7 @@ def main(argv=None):
     E, B = ev.embed(made), ev.embed(best)
     started = [m.meta.get("memory") for m in made]
     noise = np.array([s is None for s in started])
-    other = np.array([s is not None and s["style"] != style(lb["style"])
+    other = np.array([s is not None and s["style"] != style_of_label(lb["style"])
                       for s, lb in zip(started, labels)])
     print(f"{len(captions)} held-out captions, FID against the val split: "
           f"{getattr(gen, 'name', args.generator)} {M.fid(E, reference):.1f}; the bank's best "

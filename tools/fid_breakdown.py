@@ -27,7 +27,7 @@ from core.generate.pipeline import generate  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 from core.text.parser import decompose  # noqa: E402
-from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
+from core.text.captions import style_of_label  # noqa: E402
 
 
 def spread(e):
@@ -40,12 +40,11 @@ def speed_height(m):
 
 
 def style_report(ev, captions, real, gen, styles):
-    merged = lambda s: STYLE_OF_LABEL.get(s, s)  # noqa: E731
-    truth = [merged(s) for s in styles]
+    truth = [style_of_label(s) for s in styles]
     said = np.array([(decompose(t["text"])["style"] or "normal") == s
                      for t, s in zip(captions, truth)])
     for name, motions in (("real", real), ("generated", gen)):
-        ok = np.array([merged(c["style"]) == s for c, s in zip(ev.classify(motions), truth)])
+        ok = np.array([style_of_label(c["style"]) == s for c, s in zip(ev.classify(motions), truth)])
         print(f"style read right, {name}: {ok.mean():.3f}; where the caption says it "
               f"{ok[said].mean():.3f} ({said.sum()}), where it does not {ok[~said].mean():.3f} "
               f"({(~said).sum()})")

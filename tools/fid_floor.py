@@ -35,7 +35,7 @@ from core.generate.retrieval import loop_to_length  # noqa: E402
 from core.motion import Motion  # noqa: E402
 from core.paths import DEFAULT_CACHE  # noqa: E402
 from core.text.decompose import decompose  # noqa: E402
-from core.text.vocabulary import STYLE_OF_LABEL  # noqa: E402
+from core.text.captions import style_of_label  # noqa: E402
 
 
 def draw(pool, n, rng):
@@ -114,8 +114,7 @@ def said_style_rows(ev, reference, captions, labels, train, draws):
     by_named, by_content = defaultdict(list), defaultdict(list)
     for c in train:
         by_content[c.labels["content"]].append(c)
-        by_named[(c.labels["content"], STYLE_OF_LABEL.get(c.labels["style"],
-                                                          c.labels["style"]))].append(c)
+        by_named[(c.labels["content"], style_of_label(c.labels["style"]))].append(c)
     said = [decompose(t["text"]).get("style") for t in captions]
     unsaid = sum(s is None for s in said)
 
@@ -130,7 +129,7 @@ def said_style_rows(ev, reference, captions, labels, train, draws):
     def drawn(lb, rng):  # a clip of the content at random: its style as often as the data has it
         same = by_content[lb["content"]]
         c = same[int(rng.integers(len(same)))]
-        return STYLE_OF_LABEL.get(c.labels["style"], c.labels["style"])
+        return style_of_label(c.labels["style"])
 
     print(f"training clips of the caption's content nearest its length, time-warped, in the "
           f"style it says ({unsaid} say none), there normal: "

@@ -39,7 +39,7 @@ from ..dataset import mirror_labels
 from ..errors import MotionError
 from ..motion import Motion
 from ..skeleton import NUM_JOINTS, PARTS
-from ..text.captions import canonical_style, label_parts
+from ..text.captions import canonical_style, label_parts, style_of_label
 from ..text.schema import asks_any_style, style_name
 from ..text import vocabulary as V
 from ..text.vocabulary import IDLE
@@ -180,7 +180,7 @@ class Memory(Index):
             lb, m = self.clips[order[seed % len(order)]]
             m = loop_to_length(_slowed(lb, m, (n - 1) / fps), n)
             said = {"file": lb["file"], "mirrored": lb["mirrored"],
-                    "style": V.STYLE_OF_LABEL.get(lb["style"], lb["style"])}
+                    "style": style_of_label(lb["style"])}
             if arms:
                 dlb, donor = self.clips[donors[seed % len(donors)]]
                 donor = _slowed(dlb, donor, (n - 1) / fps)

@@ -126,6 +126,12 @@ def canonical_style(labels_or_style):
     return None if name in (None, "normal") else name
 
 
+def style_of_label(label):
+    """The canonical style name of a dataset style label ("old" -> "elderly", "normal" as it
+    is); a label the vocabulary does not know, as it is."""
+    return V.STYLE_OF_LABEL.get(label, label)
+
+
 def _content(labels):
     if not isinstance(labels, dict) or not isinstance(labels.get("content"), str):
         raise MotionError(f"captions: labels need a 'content' string, got {labels!r}")
