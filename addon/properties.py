@@ -20,7 +20,8 @@ PART_ITEMS = [(p.upper(), p.replace("_", " ").title(), f"the {p.replace('_', ' '
               for p in PARTS]
 PRESET_ITEMS = [(k.upper(), k.title(), f"{v['steps']} sampler steps")
                 for k, v in PRESETS.items()]
-FACING_ITEMS = [("PATH", "Along Path", "face along the curve's tangent"),
+FACING_ITEMS = [("PATH", "Along Path",
+                 "face along the curve's tangent (a backward or sideways gait: turned from it)"),
                 ("FIXED", "Fixed", "keep the first segment's direction; strafe along the rest"),
                 ("ANGLE", "Angle", "a constant heading")]
 RANGE_ITEMS = [("TYPED", "Typed", "the frames typed below"),

@@ -208,9 +208,12 @@ def facing_error(motion, target_heading):
 
 
 def control_metrics(motion, trajectory, threshold=THRESHOLD):
-    """One motion against a trajectory (contract JSON dict): path errors and facing error."""
+    """One motion against a trajectory (contract JSON dict): path errors and facing error. The
+    facing is the path's turned by the chest's angle the generator read in the text
+    (meta "path_turned_deg": 180 for a backward walk; core.generate.compose.path_turned)."""
     traj = parse_trajectory(trajectory)
-    target, heading = sample_path(traj, motion.num_frames, motion.fps)
+    turned = np.deg2rad(float((motion.meta or {}).get("path_turned_deg", 0.0)))
+    target, heading = sample_path(traj, motion.num_frames, motion.fps, turned)
     out = trajectory_errors(motion.root_translation[:, :2], target, threshold)
     out.update(facing_error(motion, heading))
     return out

@@ -102,8 +102,10 @@ def _points(raw, source):
     return out
 
 
-def sample_path(traj, num_frames, fps):
+def sample_path(traj, num_frames, fps, turned=0.0):
     """Sample a trajectory at `num_frames` frames of `fps`: (T, 2) positions, (T,) headings.
+    `turned` (radians) is added to headings the path gives ("path", "fixed", not degrees):
+    the chest's angle from the way the body goes (a backward walk: pi).
 
     Without times the polyline is walked at constant speed by arc length, first point at the
     first frame, last point at the last. With times the positions are interpolated linearly
@@ -140,9 +142,9 @@ def sample_path(traj, num_frames, fps):
 
     facing = t["facing"]
     if facing == "path":
-        heading = np.unwrap(heads[k])
+        heading = np.unwrap(heads[k]) + turned
     elif facing == "fixed":
-        heading = np.full(num_frames, heads[0])
+        heading = np.full(num_frames, heads[0] + turned)
     else:
         heading = np.full(num_frames, np.deg2rad(facing))
     return pos, heading

@@ -300,6 +300,13 @@ CASES = [
     ("steps sideways to the right about 2 metres", None,     # a step's distance is said
      [{"ll": "steps sideways about 2 metres", "rl": "steps sideways about 2 metres",
        "tr": "sideways about 2 metres"}]),
+    ("a man heads forward and veers to the left", None,       # a veer is a turn
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"},
+      {"tr": "turns left", "ll": "turning", "rl": "turning"}]),
+    ("she swerves right", None, [{"tr": "turns right", "ll": "turning", "rl": "turning"}]),
+    ("a person walks, then makes a sharp left turn", None,   # the side before the noun
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"},
+      {"tr": "turns left", "ll": "turning", "rl": "turning"}]),
     ("takes 3 steps forward 2 metres", None,                  # both amounts, each its own
      [{"ll": "takes 3 steps forward 2 metres", "rl": "takes 3 steps forward 2 metres",
        "tr": "forward 2 metres"}]),

@@ -468,6 +468,24 @@ def test_path_is_followed_exactly():
     assert c["avg_err_m"] < 1e-9 and c["facing_err_max_deg"] < 1e-6
 
 
+@pytest.mark.parametrize("text, facing, turned", [
+    ("a person walks backwards", "path", 180.0),
+    ("a person walks backwards", "fixed", 180.0),
+    ("a person walks sideways to the left", "path", -90.0),
+    ("a person walks forward", "path", None),
+    ("a person walks backwards", 30.0, None)])             # a facing in degrees is kept
+def test_a_gait_said_another_way_goes_that_way_along_a_path(text, facing, turned):
+    traj = {"points": [[0, 0], [0, -4], [3, -6]], "facing": facing}
+    m = gen(text=text, seconds=6.0, trajectory=traj)[0]
+    assert m.meta.get("path_turned_deg") == turned
+    c = M.control_metrics(m, traj)              # the chest turned by as much from the path
+    assert c["avg_err_m"] < 1e-9 and c["facing_err_max_deg"] < 1e-6
+    if facing == "path":
+        way = Q.heading_of(np.diff(m.root_translation[:, :2], axis=0))   # where it goes
+        off = Q.yaw(m.rotations[1:, 0]) - way - np.deg2rad(turned or 0.0)
+        assert np.median(np.abs(np.angle(np.exp(1j * off)))) < np.deg2rad(1.0)
+
+
 def test_on_a_path_a_planted_heel_keeps_still(monkeypatch):
     seen = {}
     plant = P.plant_feet

@@ -330,6 +330,20 @@ def _straight_move(period):
     return ways[0], gait, metres
 
 
+# The chest's angle from the way the body goes, for a gait said another way than forward: along
+# a path, "walks backwards" backs along it and "walks sideways to the left" leads with the
+# left side (facing "path" alone turned them into forward walks: the legs read "walk").
+WAY_FACING = {"backward": np.pi, "backwards": np.pi, "left": -np.pi / 2, "right": np.pi / 2}
+
+
+def path_turned(periods):
+    """Radians to add to the headings a path gives (core.trajectory.sample_path): WAY_FACING
+    of the one way every moving period's gait goes (_straight_move), else 0."""
+    ways = {(_straight_move(p) or ("forward",))[0] for p in periods
+            if p["parts"].get("trajectory") != V.IDLE["trajectory"]}
+    return WAY_FACING.get(ways.pop(), 0.0) if len(ways) == 1 else 0.0
+
+
 def _straight(way, metres):
     dx, dy = IMPLIED_DIRECTIONS[way]
     return {"points": [[0.0, 0.0], [round(dx * metres, 4), round(dy * metres, 4)]],

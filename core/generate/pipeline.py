@@ -101,7 +101,9 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
     frame_period = compose.frame_periods(periods, L)
     t1 = time.perf_counter()
 
-    known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out)
+    turned = compose.path_turned(periods) if req.trajectory is not None and isinstance(
+        req.trajectory["facing"], str) else 0.0       # a facing in degrees is the user's
+    known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out, turned)
     seeds = [req.seed + k for k in range(req.variations)]
     starts = _memory_starts(req, periods, seeds, model, (n_out - 1) / fps_out) \
         if init is None else None
@@ -137,6 +139,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
         m.meta = _meta(req, periods, seed, model)
         if implied is not None:
             m.meta["implied_path"] = implied
+        if turned:
+            m.meta["path_turned_deg"] = round(float(np.rad2deg(turned)), 6)
         if starts is not None:
             m.meta["memory"] = starts[k].meta["memory"]
         out.append(m)
@@ -307,9 +311,10 @@ def _interp_motion(m, frames):
     return Motion(m.fps, root, rots, m.offsets.copy())
 
 
-def _constraints(req, L, n_out, fps_m, fps_out):
+def _constraints(req, L, n_out, fps_m, fps_out, turned=0.0):
     """Known values (L, F), mask (L, F) in one ground frame (origin, yaw), and the path at the
-    output rate (positions, headings or None) when there is one."""
+    output rate (positions, headings or None) when there is one; `turned`: the chest's angle
+    from the path's way (compose.path_turned)."""
     known = np.zeros((L, R.FEATURES))
     mask = np.zeros((L, R.FEATURES), dtype=bool)
     origin, yaw, path = np.zeros(2), 0.0, None
@@ -327,7 +332,7 @@ def _constraints(req, L, n_out, fps_m, fps_out):
             inside[int(np.clip(np.round(start * fps_m / fps_out), 0, L - 1))] = True
         mask[np.ix_(inside, R.part_mask(req.edit["parts"]))] = False
     if req.trajectory is not None:
-        pos, head = sample_path(req.trajectory, n_out, fps_out)
+        pos, head = sample_path(req.trajectory, n_out, fps_out, turned)
         path = (pos, head if req.trajectory["facing"] is not None else None)
         pm = np.stack([np.interp(at, np.arange(n_out), pos[:, 0]),
                        np.interp(at, np.arange(n_out), pos[:, 1])], -1)

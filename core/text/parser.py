@@ -637,6 +637,9 @@ def _modifiers(a, toks, prv, nxt, blocked):
             j += n
             continue
         j += 1
+    if a.action == "turn" and a.direction is None and a.start and words[a.start - 1] in (
+            "left", "right") and a.start - 1 not in used:
+        a.direction = words[a.start - 1]         # "makes a sharp left turn"
     if a.direction is not None and a.direction == V.IMPLIED_DIRECTIONS.get(a.action):
         a.direction = None              # "raises his hands up": "raises both hands"
     if a.direction is None and a.action in ("walk", "run", "dash", "step") and "back" in [

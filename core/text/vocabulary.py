@@ -191,6 +191,7 @@ ACTION_SYNONYMS = {
     "sidestep": "step",
     "jump": "jump", "leap": "jump", "hop": "hop", "bounce": "jump", "skip": "jump",
     "turn": "turn", "turn around": "turn", "rotate": "turn", "pivot": "turn",
+    "veer": "turn", "swerve": "turn", "curve": "turn",
     "spin": "spin", "twirl": "spin", "whirl": "spin",
     "dance": "dance", "groove": "dance", "boogie": "dance",
     "squat": "squat", "squat down": "squat", "crouch": "squat", "crouch down": "squat",
