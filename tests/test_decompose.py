@@ -100,12 +100,15 @@ CASES = [
      [{"ll": "jumps up twice", "rl": "jumps up twice", "tr": "jumps", "la": "swings up",
        "ra": "swings up", "w": 2.0},
       {"tr": "turns left 90 degrees", "ll": "turning", "rl": "turning"}]),
-    ("walks forward; turns around; walks back", None,
+    ("walks forward; turns around; walks back", None,         # back where it came from
      [{"ll": "walks forward", "rl": "walks forward", "tr": "forward", "la": "swing",
        "ra": "swing"},
       {"tr": "turns around", "ll": "turning", "rl": "turning"},
-      {"ll": "walks backward", "rl": "walks backward", "tr": "backward", "la": "swing",
+      {"ll": "walks forward", "rl": "walks forward", "tr": "forward", "la": "swing",
        "ra": "swing"}]),
+    ("a person turns around and walks backwards", None,      # said backwards: backwards
+     [{"tr": "turns around", "ll": "turning", "rl": "turning"},
+      {"ll": "walks backward", "rl": "walks backward", "tr": "backward"}]),
     ("first he claps, next he jumps, and finally he bows", None,
      [{"la": "claps", "ra": "claps"},
       {"ll": "jumps", "rl": "jumps", "tr": "jumps", "la": "swings up", "ra": "swings up"},
@@ -190,7 +193,7 @@ CASES = [
     # direction and amount
     ("the person turns around and walks back", None,
      [{"tr": "turns around", "ll": "turning", "rl": "turning"},
-      {"ll": "walks backward", "rl": "walks backward", "tr": "backward", "la": "swing",
+      {"ll": "walks forward", "rl": "walks forward", "tr": "forward", "la": "swing",
        "ra": "swing"}]),
     ("a person jogs in a circle", None,
      [{"ll": "runs in a circle", "rl": "runs in a circle", "tr": "in a circle",
@@ -304,6 +307,9 @@ CASES = [
      [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"},
       {"tr": "turns left", "ll": "turning", "rl": "turning"}]),
     ("she swerves right", None, [{"tr": "turns right", "ll": "turning", "rl": "turning"}]),
+    ("she throws her hands up in the air", None,            # the split verb: a raise
+     [{"la": "raises both hands", "ra": "raises both hands"}]),
+    ("a person throws a ball", None, [{"ra": "throws with the right arm", "t": "twists"}]),
     ("a person walks, then makes a sharp left turn", None,   # the side before the noun
      [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"},
       {"tr": "turns left", "ll": "turning", "rl": "turning"}]),
@@ -385,7 +391,7 @@ CASES = [
     ("He walks 2 metres, turns around, and walks back.", None,
      [{"ll": "walks forward 2 metres", "rl": "walks forward 2 metres", "tr": "forward"},
      {"tr": "turns around", "ll": "turning", "rl": "turning"},
-     {"ll": "walks backward", "rl": "walks backward", "tr": "backward"}]),
+     {"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
     ("a person runs to the right for 6 meters, then walks back slowly", None,
      [{"ll": "runs to the right 6 metres", "rl": "runs to the right 6 metres",
       "tr": "to the right", "la": "swings", "ra": "swings", "w": 1.0},

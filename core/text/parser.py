@@ -58,6 +58,7 @@ class _Action:
         self.distance = self.steps_text = None     # "2 metres" and "3 steps", each as said
         self.count, self.metres, self.steps, self.degrees = 1, None, None, None
         self.state = False  # "with his hands raised": a held state, no manner of its own
+        self.said_back = False  # its direction is the word "back" ("walks back": maybe a return)
         self.verb = ""  # the surface verb (lemmas): "strut", "drag himself"; the unknown word
         self.guessed = False  # an unknown verb read as walking because of its path
         self.path = False  # the direction has a path phrase ("across the room")
@@ -308,8 +309,10 @@ def _find_actions(seg):
             i += 1
             continue
         n, action = match(lex.actions, lemmas, i)
-        particle = None if n else _split_particle(toks, lemmas, i, blocked)
-        if particle is not None:       # "puts his hands down", "picks the box up"
+        # "puts his hands down", "picks the box up"; the split verb over the one word:
+        # "throws her hands up" raises them
+        particle = None if n > 1 else _split_particle(toks, lemmas, i, blocked)
+        if particle is not None:
             n, action = 1, lex.actions[(lemmas[i], words[particle])]
             blocked[particle] = True
         if n and action == "walk" and lemmas[i] in V.GENERIC_MOTION_VERBS:
@@ -632,7 +635,7 @@ def _modifiers(a, toks, prv, nxt, blocked):
             j += n
             continue
         if n and a.direction is None and not (d == "up" and a.action in ("stand_up",)):
-            a.direction = d
+            a.direction, a.said_back = d, words[j:j + n] == ["back"]
             used.update(range(j, j + n))
             j += n
             continue
@@ -932,6 +935,7 @@ def decompose(text, style=None):
         found = _subject_style(segs) or _verb_style(segs)
     said_nothing = any(s.negated or s.idle_parts for s in segs)
     segs = _order(segs)
+    _returns(segs)
     groups = _periods(segs)[:MAX_PERIODS] if any(s.actions for s in segs) else []
     if groups:
         periods = [_period(g, norm) for g in groups]
@@ -940,6 +944,17 @@ def decompose(text, style=None):
     out = {"text": original, "style": style_name(style) if style is not None else found,
            "parts": summary(periods), "periods": periods, "source": "rules"}
     return out
+
+
+def _returns(segs):
+    """"Turns around and walks back": back is where it came from, walked forward (the word
+    "back" after a turn around; "backwards" stays a backward walk)."""
+    turned = False
+    for a in (a for s in segs for a in s.actions):
+        if a.action == "turn" and a.direction in (None, "around"):
+            turned = True
+        elif turned and a.said_back and a.action in V.LOCOMOTION_ACTIONS:
+            a.direction = "forward"
 
 
 def _subject_style(segs):

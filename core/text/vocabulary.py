@@ -213,7 +213,7 @@ ACTION_SYNONYMS = {
     "say hi": "wave", "salute": "wave",
     "wave goodbye": "bye", "say goodbye": "bye", "bid farewell": "bye", "wave bye": "bye",
     "raise": "raise", "lift": "raise", "put up": "raise", "hold up": "raise",
-    "raise up": "raise", "lift up": "raise", "reach up": "raise",
+    "raise up": "raise", "lift up": "raise", "reach up": "raise", "throw up": "raise",
     "lower": "lower", "drop": "lower", "put down": "lower",
     "punch": "punch", "jab": "punch", "hit": "punch", "strike": "punch",
     "slash": "slash", "swing a sword": "slash", "chop": "slash", "cut": "slash",
