@@ -41,6 +41,13 @@ PATHS = {   # name: (x, y points, seconds, text); about 0.8 to 1.6 m/s
                                 np.where(_S < 0.5, -10 * _S, -5 + 10 * (_S - 0.5)), 8,
                                 "a person jogs"),
 }
+_ARC = (3 * np.sin(_S * np.pi / 2), 3 - 3 * np.cos(_S * np.pi / 2))   # a quarter circle, 4.7 m
+WAYS = {    # gaits said another way than forward, along paths facing "path" (printed apart)
+    "backward line": (0 * _S, 4.8 * _S, 6, "a person walks backwards"),
+    "backward arc": (*_ARC, 6, "a man walks backwards slowly"),
+    "sideways left, line": (4.8 * _S, 0 * _S, 6, "a person walks sideways to the left"),
+    "sideways right, arc": (*_ARC, 6, "someone steps sideways to the right"),
+}
 
 
 def main(argv=None):
@@ -73,6 +80,17 @@ def report(args):
         print(f"{name:24} skate {' '.join(f'{v:.3f}' for v in sk)}  path error {err:.4f} m  "
               f"legs {', '.join(legs)}", flush=True)
     print(f"mean skate {np.mean(skates):.4f} over {len(skates)} samples")
+    for name, (x, y, seconds, text) in WAYS.items():     # the chest turned from the path
+        traj = {"points": np.stack([x, y], 1).round(4).tolist()}
+        ms = [generate(Request(text=text, seconds=float(seconds), seed=s, trajectory=traj),
+                       model=model)[0] for s in range(args.seeds)]
+        c = [M.control_metrics(m, traj) for m in ms]
+        legs = [p["locomotion"] for p in ev.classify(ms)]
+        print(f"{name:24} turned {ms[0].meta.get('path_turned_deg', 0):g} deg  facing error "
+              f"{max(x['facing_err_max_deg'] for x in c):.4f} deg  mean path error "
+              f"{max(x['avg_err_m'] for x in c):.4f} m  skate "
+              f"{' '.join(f'{M.skate_ratio(m, TRAIN_FPS):.3f}' for m in ms)}  "
+              f"legs {', '.join(legs)}", flush=True)
     if args.bench:                           # the suite's own path tasks, same seeds
         tasks = [t for t in bench.suite() if t.get("trajectory")]
         ms = [generate(task_request(t, 100 * s), model=model)[0]
