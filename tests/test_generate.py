@@ -176,7 +176,13 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
     ({"left_arm": "swings naturally"}, None), ({"left_arm": V.IDLE["left_arm"]}, None),
     ({"left_arm": "waves?"}, {"left_arm": "waves with the left hand"}),
     ({"left_arm": "clenches the fist"}, {"left_arm": "clenches the left fist"}),
-    ({"left_arm": "raises the other arm"}, None), ({"left_arm": "waves the left-hand"}, None)])
+    ({"left_arm": "raises the other arm"}, None), ({"left_arm": "waves the left-hand"}, None),
+    # the part given the text is the one it moves
+    ({"right_arm": "raise it above the head"},
+     {"right_arm": "raise the right hand above the head"}),
+    ({"left_arm": "raises the right hand"}, {"left_arm": "raises the left hand"}),
+    ({"left_leg": "kicks with the Right foot"}, {"left_leg": "kicks with the left foot"}),
+    ({"right_arm": "points to the left"}, None)])
 def test_a_one_sided_part_text_without_a_side_is_said_with_its_own(parts, said):
     # also in a text of two periods: the first limb named gets the side
     assert compose.with_sides({"left_arm": "raises the hand, then lowers it"}) == {

@@ -136,7 +136,9 @@ def with_sides(parts):
     high") or the action is one side's ("waves": "waves with the left hand"). A limb said
     without a side is the right one to the decomposer: in the sentence of a part-text request
     the right arm, left unsaid, took the left arm's action. Actions of both sides ("walks
-    forward", "claps the hands") are left alone."""
+    forward", "claps the hands") are left alone. The part a text is given to is the one it
+    moves: "it" is that limb ("raise it above the head"), and the other side's word is its
+    own ("raises the right hand" given to the left arm raised the right one)."""
     out = dict(parts)
     for part, text in parts.items():
         side, _, limb = part.partition("_")
@@ -144,11 +146,24 @@ def with_sides(parts):
             continue
         words = text.split()
         bare = [" ".join(re.findall(r"[a-z]+", w.lower())) for w in words]
-        if set(" ".join(bare).split()) & (set(V.SIDE_WORDS) | set(V.PLURAL_LIMB_NOUNS) | {"other"}):
+        other = "right" if side == "left" else "left"
+        said = set(" ".join(bare).split())
+        named = [i for i, w in enumerate(bare[:-1])        # "the right hand", not "to the right"
+                 if w == other and V.BODY_NOUNS.get(bare[i + 1]) == limb]
+        if named and not said & {side, "both", "each", "two", "other"}:
+            for i in named:
+                words[i] = re.sub(other, side, words[i], flags=re.I)
+            out[part] = " ".join(words)
+            continue
+        if said & (set(V.SIDE_WORDS) | set(V.PLURAL_LIMB_NOUNS) | {"other"}):
             continue
         nouns = [i for i, w in enumerate(bare) if V.BODY_NOUNS.get(w) == limb]
         if nouns:
             words.insert(nouns[0], side)
+            out[part] = " ".join(words)
+            continue
+        if "it" in bare:
+            words[bare.index("it")] = V.side_noun(side, "hand" if limb == "arm" else "leg")
             out[part] = " ".join(words)
             continue
         alone = _said_alone(text)             # a one-sided action, said with a side?
