@@ -300,9 +300,14 @@ CASES = [
     ("a person walks forward holding a 2 m pole", None,       # a thing's size: no distance
      [{"ll": ("walks forward", "!metre"), "rl": ("walks forward", "!metre"),
        "tr": ("forward", "!metre"), "la": "swing", "ra": "swing"}]),
-    ("steps sideways to the right about 2 metres", None,     # a step's distance is said
-     [{"ll": "steps sideways about 2 metres", "rl": "steps sideways about 2 metres",
-       "tr": "sideways about 2 metres"}]),
+    ("steps sideways to the right about 2 metres", None,     # a step's distance is said;
+     [{"ll": "walks sideways about 2 metres", "rl": "walks sideways about 2 metres",
+       "tr": "sideways about 2 metres"}]),                   # steps sideways: a sideways walk
+    ("a person steps to the right", None,
+     [{"ll": "walks sideways", "rl": "walks sideways", "tr": "moves sideways"}]),
+    ("a person takes a step to the left", None,              # one step stays a step
+     [{"ll": "takes a step to the left", "rl": "takes a step to the left",
+       "tr": "moves to the left"}]),
     ("a man heads forward and veers to the left", None,       # a veer is a turn
      [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"},
       {"tr": "turns left", "ll": "turning", "rl": "turning"}]),

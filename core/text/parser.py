@@ -675,6 +675,11 @@ def _modifiers(a, toks, prv, nxt, blocked):
         n, c = match(lex.repeats, words, j)
         if n and c > 1 and a.count == 1:
             a.count = c
+    if a.action == "step" and a.steps is None and a.direction in (
+            "sideways", "to the left", "to the right"):
+        # "steps sideways to the right": the data's sideways walks (said "steps", the legs
+        # stood or shuffled: tools/phrasing_check.py); the side stays in the sentence
+        a.action, a.direction = "walk", "sideways"
     for j in span:
         n, m = match(lex.manner, words, j)
         if not n or blocked[j] or j in used or m in ("back and forth", "up and down"):
