@@ -298,7 +298,8 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("a man walks backward slowly", (0.0, 5.4)),
     ("a person walks sideways to the left tiredly", (5.4, 0.0)),     # the side in the text
     ("someone steps sideways to the right", (-5.4, 0.0)),
-    ("someone steps to the right", None),                # a side without "sideways"
+    ("someone steps to the right", (-5.4, 0.0)),         # steps to a side: a sideways walk
+    ("someone walks to the right", None),                # a walk to a side said without it
     ("a person walks forward", None), ("a person walks forward and turns left", None),
     ("a person runs backwards", None),                   # no data of it: left to the network
     ("a person walks backwards, then waves", None),      # two periods
