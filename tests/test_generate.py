@@ -247,6 +247,10 @@ def test_two_sides_told_the_same_action_are_said_as_both(left, right, both):
     mixed = {"left_arm": "raises the left hand", "right_arm": "waves the right hand"}
     assert compose.both_sides(mixed) == mixed
     assert compose.both_sides({"left_arm": left}) == {"left_arm": left}
+    # beside a text too (a walk with both arms told "raises the ... hand" kept them idle)
+    (p,) = compose.plan(Request(text="a person walks forward", parts={
+        f"left_{limb}": left, f"right_{limb}": right}).validated()[0])
+    assert p["parts"][f"left_{limb}"] == p["parts"][f"right_{limb}"] == both
 
 
 WALKING = {"left_leg": "walks forward", "right_leg": "walks forward"}

@@ -35,8 +35,9 @@ def plan(request):
 
 def _plan(request):
     from ..text.decompose import decompose
-    given = with_sides(request.parts)
-    given = given if request.text else both_sides(given)
+    # both sides told one action are said as the data says it, beside a text too ("a person
+    # walks forward" with both arms told "raises the ... hand": idle 3 of 3, BENCHMARKS.md)
+    given = both_sides(with_sides(request.parts))
     said = _said_style(request)
     text = request.text or parts_sentence(given, said)
     if not text:                                    # only idle parts given
