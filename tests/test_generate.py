@@ -225,10 +225,11 @@ def test_part_texts_alone_are_said_as_one_sentence_and_decomposed():
                     "left_arm": "waves the left hand."})
     assert p["text"] == "a person walks forward and waves the left hand"
     assert p["parts"]["left_leg"] == "walks forward." and p["parts"]["trajectory"] == "moves forward"
-    # with a text, given part texts are kept as they are (no "both")
-    p = plan(text="a person walks forward", parts={"left_arm": "raises the left hand",
-                                                   "right_arm": "raises the right hand"})
+    # with a text, given part texts override its own (two sides of one action said as both:
+    # test_two_sides_told_the_same_action_are_said_as_both)
+    p = plan(text="a person walks forward", parts={"left_arm": "raises the left hand"})
     assert p["parts"]["left_arm"] == "raises the left hand"
+    assert p["text"] == "a person walks forward"
     # only idle texts given: no sentence, the given texts kept
     p = plan(parts={"left_arm": "hangs relaxed at the side"})
     assert p["text"] is None and p["parts"]["right_arm"] == "hangs relaxed at the side"
