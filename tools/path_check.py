@@ -65,13 +65,18 @@ def main(argv=None):
         report(args)
 
 
+def _walked(x, y, seconds, text, model, seeds):
+    """The path (contract JSON) of points x, y and its motions at seeds 0 .. seeds-1."""
+    traj = {"points": np.stack([x, y], 1).round(4).tolist()}
+    return traj, [generate(Request(text=text, seconds=float(seconds), seed=s, trajectory=traj),
+                           model=model)[0] for s in range(seeds)]
+
+
 def report(args):
     model, ev = get_model(args.model), get_evaluator()
     skates = []
     for name, (x, y, seconds, text) in PATHS.items():
-        traj = {"points": np.stack([x, y], 1).round(4).tolist()}
-        ms = [generate(Request(text=text, seconds=float(seconds), seed=s, trajectory=traj),
-                       model=model)[0] for s in range(args.seeds)]
+        traj, ms = _walked(x, y, seconds, text, model, args.seeds)
         sk = [M.skate_ratio(m, TRAIN_FPS) for m in ms]
         skates += sk
         want = sample_path(traj, ms[0].num_frames, ms[0].fps)[0]
@@ -81,9 +86,7 @@ def report(args):
               f"legs {', '.join(legs)}", flush=True)
     print(f"mean skate {np.mean(skates):.4f} over {len(skates)} samples")
     for name, (x, y, seconds, text) in WAYS.items():     # the chest turned from the path
-        traj = {"points": np.stack([x, y], 1).round(4).tolist()}
-        ms = [generate(Request(text=text, seconds=float(seconds), seed=s, trajectory=traj),
-                       model=model)[0] for s in range(args.seeds)]
+        traj, ms = _walked(x, y, seconds, text, model, args.seeds)
         c = [M.control_metrics(m, traj) for m in ms]
         legs = [p["locomotion"] for p in ev.classify(ms)]
         print(f"{name:24} turned {ms[0].meta.get('path_turned_deg', 0):g} deg  facing error "

@@ -148,6 +148,7 @@ def with_sides(parts):
         words = text.split()
         bare = [" ".join(re.findall(r"[a-z]+", w.lower())) for w in words]
         other = "right" if side == "left" else "left"
+        noun = V.side_noun(side, "hand" if limb == "arm" else "leg")   # "the left hand"
         said = set(" ".join(bare).split())
         named = [i for i, w in enumerate(bare[:-1])        # "the right hand", not "to the right"
                  if w == other and V.BODY_NOUNS.get(bare[i + 1]) == limb]
@@ -164,12 +165,11 @@ def with_sides(parts):
             out[part] = " ".join(words)
             continue
         if "it" in bare:
-            words[bare.index("it")] = V.side_noun(side, "hand" if limb == "arm" else "leg")
+            words[bare.index("it")] = noun
             out[part] = " ".join(words)
             continue
         alone = _said_alone(text)             # a one-sided action, said with a side?
         if alone and any(f"the {s} " in alone[f"{s}_{limb}"] for s in ("left", "right")):
-            noun = V.side_noun(side, "hand" if limb == "arm" else "leg")
             out[part] = f"{text.rstrip(' .!?;:,')} with {noun}"
     return out
 
