@@ -698,3 +698,57 @@ def test_control_characters_are_stripped_before_parsing():
     out = json.loads(r.stdout)
     assert out["text"] == "walks forward" and "\x07" not in r.stdout
     assert out["parts"]["left_leg"] == "walks forward"
+
+
+def _arms(text):
+    p = decompose(text)["parts"]
+    return p["left_arm"], p["right_arm"]
+
+
+def test_a_side_said_without_its_noun_is_the_actions_own_limb():
+    assert _arms("waves with the left")[0] == "waves the left hand"
+    assert _arms("raises the left one") == ("raises the left hand", V.IDLE["right_arm"])
+    assert _arms("a left-handed wave")[0] == "waves the left hand"
+    assert decompose("kicks with his left")["parts"]["left_leg"] == "kicks with the left leg"
+    # a side after "to the" is still where the arm goes
+    assert _arms("raises the right hand to the left")[1] == "raises the right hand to the left"
+
+
+def test_a_carrier_verb_is_the_action_it_names():
+    assert _arms("throws a punch with the right fist")[1] == "punches forward with the right hand"
+    assert "punch" not in _arms("throws the ball")[1]
+    assert _arms("gives a little wave")[1] == "waves the right hand a little"
+
+
+def test_an_amount_of_steps_after_a_walk_is_not_a_second_walk():
+    legs = decompose("the character walks backward a couple of steps")["parts"]["left_leg"]
+    assert legs == "walks backward a couple of steps"
+
+
+def test_who_the_body_moves_like_decides_the_style_over_their_adjectives():
+    assert decompose("waves with the right, like a cheerful child")["style"] == "childish"
+    assert decompose("sprints like an angry thug")["style"] == "chimpira"
+    assert decompose("walks like a grumpy old man")["style"] == "elderly"
+    assert decompose("walks like the wind, happily")["style"] == "happy"
+
+
+def test_standing_a_lean_or_bend_forward_is_a_bow():
+    for text in ("a person bends forward at the waist", "she leans forward", "he bends over"):
+        assert decompose(text)["parts"]["torso"] == V.ACTIONS["bow"]["moves"]["torso"], text
+    assert decompose("he leans back")["parts"]["torso"] == "leans backward"
+    assert decompose("walks forward leaning forward")["parts"]["torso"] == "leans forward"
+
+
+def test_facing_is_not_travel_and_sideways_keeps_its_side_in_the_text():
+    d = decompose("moves to his left sideways, still facing forward")
+    assert len(d["periods"]) == 1 and d["parts"]["left_leg"] == "walks sideways"
+
+
+def test_typing_slips_are_mended_and_real_words_are_not():
+    from core.text.spelling import correction, spelled
+    d = decompose("wlaks forwrad slowly")
+    assert d["parts"]["left_leg"] == "walks forward slowly" and d["text"] == "wlaks forwrad slowly"
+    assert spelled("He hadn't Wlaked foward") == "He hadn't Walked forward"
+    for word in ("tried", "talked", "having", "height", "mops", "hoops", "juggles", "form"):
+        assert correction(word) is None, word
+    assert correction("rihgt") == "right" and correction("sidways") == "sideways"

@@ -1153,3 +1153,11 @@ def test_cli_bad_base_file_is_refused(tmp_path):
     r = run_cli("--text", "wave", "--edit", str(bad), "--edit-parts", "left_arm", "--out",
                 str(tmp_path / "o.npz"))
     assert r.returncode == 2 and "bad.npz" in r.stderr
+
+
+def test_the_network_reads_a_text_with_its_slips_mended():
+    from core.generate import compose
+    (p,) = compose.plan(Request(text="a man wlaks forwrad").validated()[0])
+    assert p["text"] == "a man walks forward" and p["parts"]["left_leg"] == "walks forward"
+    (p,) = compose.plan(Request(text="a man walks forward").validated()[0])
+    assert p["text"] == "a man walks forward"

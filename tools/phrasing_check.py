@@ -3,12 +3,18 @@ nouns, part texts in the user's own words (a pronoun, a bare verb, the other sid
 part's field), at two lengths and two seeds.
 
     .venv/bin/python tools/phrasing_check.py [--generator MODULE:FUNCTION] [--seeds 2]
+        [--file SET.json ...]
+
+--file scores a set written elsewhere instead of the lists below: a JSON list of {"text": ...,
+"expect": {...}} and {"parts": {...}, "text": "" or a text, "expect": {...}} objects
+(tests/data/phrasings_*.json: written by a helper who had not read the vocabulary).
 
 Prints each miss (what the evaluator read against what the words ask) and the share of
 expectations met per group, pooled as the bench pools them (BENCHMARKS.md). The bench's own
 suite prompts are checked by `make bench` and tools/suite_seeds.py; these are not in it.
 """
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -63,18 +69,35 @@ PARTS = [   # (part texts, what the evaluator should read); with no text and wit
 ]
 
 
+def _from_files(paths):
+    """Each set's texts at 4 s and 7 s, its part texts at the bench's 6 s, as given."""
+    groups = {"texts": [], "part texts": []}
+    for path in paths:
+        for i, item in enumerate(json.loads(Path(path).read_text())):
+            if "parts" in item:
+                groups["part texts"].append(dict(bench._t(f"p{i}", "parts", item.get("text", ""),
+                                                          item["expect"]), parts=item["parts"]))
+            else:
+                groups["texts"] += [bench._t(f"t{i}", "texts", item["text"], item["expect"],
+                                             seconds=s) for s in (4.0, 7.0)]
+    return groups
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generator", default="core.generate.adapters:diffusion")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--file", action="append", default=[],
+                    help="a JSON set of texts and part texts to score instead")
     args = ap.parse_args(argv)
     gen, ev = bench.load_generator(args.generator), get_evaluator()
-    groups = {"texts": [bench._t(f"t{i}", "texts", t, e, seconds=s)
-                        for i, (t, e) in enumerate(TEXTS) for s in (4.0, 7.0)],
-              "part texts": [dict(bench._t(f"p{i}", "parts", text, e), parts=p)
-                             for i, (p, e) in enumerate(PARTS)
-                             for text in ("", "a person walks forward")
-                             if not (text and "locomotion" in e)]}
+    groups = _from_files(args.file) if args.file else {
+        "texts": [bench._t(f"t{i}", "texts", t, e, seconds=s)
+                  for i, (t, e) in enumerate(TEXTS) for s in (4.0, 7.0)],
+        "part texts": [dict(bench._t(f"p{i}", "parts", text, e), parts=p)
+                       for i, (p, e) in enumerate(PARTS)
+                       for text in ("", "a person walks forward")
+                       if not (text and "locomotion" in e)]}
     line = []
     for name, tasks in groups.items():
         hits = []

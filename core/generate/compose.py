@@ -16,6 +16,7 @@ from ..skeleton import PARTS
 from ..text import vocabulary as V
 from ..text.captions import article, verb_phrases
 from ..text.schema import asks_any_style
+from ..text.spelling import spelled
 from .sampler import Conditioning
 
 
@@ -49,7 +50,7 @@ def _plan(request):
     out = []
     for p in periods:
         own = len(periods) == 1 and not p.get("said")      # the whole sentence
-        glob = text if own else _styled(p["text"], style)
+        glob = spelled(text) if own else _styled(p["text"], style)   # slips mended, as read
         # where the decomposer did not know a built sentence it gave every part its words ("a
         # person juggles": the legs would juggle): the parts left unsaid stay idle then
         unknown = not request.text and len(set(p["parts"].values())) == 1

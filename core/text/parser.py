@@ -44,6 +44,7 @@ gives every part the text itself (LGTM's fallback for captions without part anno
 """
 from ..skeleton import PARTS
 from . import vocabulary as V
+from .spelling import spelled
 from .schema import MAX_PERIODS, WEIGHT_RANGE, prompt_text, style_name, summary
 from .tokens import find_style, lexicon, match, normalise, strip_control, tokenise, truncate
 
@@ -321,10 +322,9 @@ def _find_actions(seg):
                 action = "move_limb"
             elif nouns:
                 action = V.GENERIC_MOTION_OF[nouns[0][0]]
-        if n and action == "step" and i > 0 and (_number([t.word for t in toks], i - 1)[0]
-                                                  or words[i - 1] in V.FEW_WORDS) \
+        if n and action == "step" and _amount_before(words, i) \
                 and any(a.action in V.LOCOMOTION_ACTIONS for a in seg.actions):
-            n = 0  # "walks five steps": an amount, not a second action
+            n = 0  # "walks five steps", "a couple of steps": an amount, not a second action
         if n and not any(blocked[i:i + n]):
             negated = any(w in V.NEGATORS for w in words[max(0, i - 2):i])
             seg.actions.append(_Action(action, i, i + n, negated))
@@ -336,6 +336,8 @@ def _find_actions(seg):
     if not any(a.action in V.LOCOMOTION_ACTIONS for a in seg.actions):
         _guess_locomotion(seg, toks, blocked)
     seg.actions.sort(key=lambda a: a.start)
+    seg.actions = [a for k, a in enumerate(seg.actions) if not _carries(a, seg.actions[k + 1:],
+                                                                          words)]
     seg.again = "again" in words or ("once" in words and "more" in words) or _repeats(words)
     for k, a in enumerate(seg.actions):
         nxt = min([b.start for b in seg.actions[k + 1:] if b.start > a.start] or [len(toks)])
@@ -349,6 +351,16 @@ def _find_actions(seg):
         verb, parts = _verb_at(toks), _named_parts(toks, blocked)
         if verb is not None and parts:   # "taps his right foot": the right leg, nothing else
             seg.actions.append(_free(verb, len(toks), toks, parts))
+
+
+def _carries(a, later, words):
+    """Whether a is a carrier verb of the action named right after it ("throws a punch",
+    "throws two quick punches"): only a determiner, number or adjective between."""
+    if a.action not in V.CARRIER_VERBS or not later or later[0].action == a.action:
+        return False
+    between = words[a.end:later[0].start]
+    return len(between) <= 3 and all(w.isalpha() and not lexicon().nouns.get((w,))
+                                     for w in between)
 
 
 def _verb_at(toks):
@@ -474,7 +486,7 @@ def _guess_locomotion(seg, toks, blocked):
                 or (match(lex.nouns, words, k)[0] and w not in V.TRAVEL_NOUNS)
                 or match(lex.directions, words, k)[0]
                 or w in V.NUMBERS or w in V.DISTANCE_UNITS or w in V.STILL_WORDS or w in V.NEGATORS
-                or w in V.PATHS):
+                or w in V.PATHS or w in V.FACING_WORDS):
             continue
         prev = words[k - 1] if k > 0 else ""
         if prev in V.DETERMINERS or prev.isdigit() or prev in V.NUMBERS:
@@ -550,6 +562,28 @@ def _nouns_at(toks, span, back=False):
     return out
 
 
+def _elided_limb(a, words, post):
+    """A side said without its noun names the action's own limb: "waves with the left",
+    "raises the right one", "kicks with his left". Not a direction: "waves to the left"."""
+    for j in post:
+        if words[j] not in ("left", "right") or j + 1 < len(words) and lexicon().nouns.get(
+                (words[j + 1],)):
+            continue
+        before = words[j - 1] if j else ""
+        if before in V.POSSESSIVES or before == "the" and (j - 1 == a.end or words[j - 2] in (
+                "with", "using")):
+            end = j + 2 if j + 1 < len(words) and words[j + 1] == "one" else j + 1
+            return [(_limb(a), words[j], range(j - 1, end))]
+    return []
+
+
+def _amount_before(words, i):
+    """Whether an amount ends right before words[i]: "five", "a few", "a couple of"."""
+    if i and words[i - 1] in V.FEW_WORDS:
+        return True
+    return any(_number(words, j)[1] == i - j for j in range(max(0, i - 4), i))
+
+
 def _number(words, j):
     """Number at words[j] (digits or words): (value, length) or (None, 0)."""
     if j >= len(words):
@@ -570,6 +604,8 @@ def _modifiers(a, toks, prv, nxt, blocked):
     used = set()
     # a held pose has its limb and side already ("with his left hand in his pocket")
     nouns = [] if a.state else _nouns_at(toks, post) or _nouns_at(toks, pre)
+    if not nouns and not a.state and _limb(a) in ("arm", "leg"):
+        nouns = _elided_limb(a, words, post)
     for role, side, at in nouns[:1]:
         used.update(at)
         if role == "head" and a.action in V.HEAD_ACTIONS:  # "turns his head", "bows his head"
@@ -634,6 +670,11 @@ def _modifiers(a, toks, prv, nxt, blocked):
             used.update(range(j, j + n))
             j += n
             continue
+        if n and d == "sideways" and a.direction in ("to the left", "to the right"):
+            a.direction = d         # "moves to his left sideways": the side stays in the text
+            used.update(range(j, j + n))
+            j += n
+            continue
         if n and a.direction is None and not (d == "up" and a.action in ("stand_up",)):
             a.direction, a.said_back = d, words[j:j + n] == ["back"]
             used.update(range(j, j + n))
@@ -686,8 +727,10 @@ def _modifiers(a, toks, prv, nxt, blocked):
             continue
         if j >= a.start:
             a.suffix.append(m)
-        elif j + n == a.start and not a.state:  # only right before the verb: "slightly bends"
-            a.prefix.append(m)
+        elif j + n == a.start and not a.state and not m.startswith("a "):
+            a.prefix.append(m)      # only right before the verb: "slightly bends"
+        elif j + n == a.start and not a.state:
+            a.suffix.append(m)      # "gives a little wave": waves a little
 
 
 # ---------------------------------------------------------------- texts of an action
@@ -890,8 +933,20 @@ def _periods(segs):
     return groups
 
 
+def _standing_bows(actions):
+    """Standing, a lean or bend forward is the data's bow: its clips are the only ones that
+    bend forward where they stand, and their part texts say "bows forward" (core.text.describe;
+    "bends forward at the waist" read upright 4 of 4, tools/phrasing_check.py)."""
+    if any(a.action in V.LOCOMOTION_ACTIONS for a in actions):
+        return actions
+    for a in actions:
+        if a.action in ("lean", "bend") and a.direction in V.BOW_DIRECTIONS[a.action]:
+            a.action, a.direction = "bow", None
+    return actions
+
+
 def _period(group, text):
-    actions = _fold_turns([a for s in group for a in s.actions])
+    actions = _standing_bows(_fold_turns([a for s in group for a in s.actions]))
     driven, side_texts, weight = {}, {}, 0.0
     for a in actions:
         moves, also, w = _action_texts(a)
@@ -930,7 +985,7 @@ def decompose(text, style=None):
     its idle text (a front door that needs words says so: schema.require_text).
     """
     original = prompt_text(text)
-    norm = truncate(normalise(strip_control(text)))     # control characters gone first
+    norm = spelled(truncate(normalise(strip_control(text))))   # control characters first
     toks = tokenise(norm)
     found = find_style(toks)
     segs = _split(toks)

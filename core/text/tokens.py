@@ -147,7 +147,9 @@ def find_style(toks):
     found = None
     i = 0
     while i < len(toks):
-        n, name = match(lex.styles, words, i)
+        n, name = _character(lex, words, i) if words[i] == "like" else (0, None)
+        if n == 0:
+            n, name = match(lex.styles, words, i)
         if n == 0 and "-" in words[i]:
             n, name = (1, lex.styles.get(tuple(words[i].split("-"))))
             n = n if name else 0
@@ -159,3 +161,20 @@ def find_style(toks):
         else:
             i += 1
     return found
+
+
+def _character(lex, words, i):
+    """ "like a cheerful child", "like an angry thug", "like a grumpy old man": who the body
+    moves like decides, over the words that describe that person. (length, style) or (0, None)
+    where no character is named after a word or two."""
+    if i + 1 >= len(words) or words[i + 1] not in ("a", "an", "the"):
+        return 0, None
+    for k in range(i + 3, min(len(words), i + 5)):
+        n, name = match(lex.subjects, words, k)
+        if n:
+            return k + n - i, name
+        for article in ("a", "an"):
+            n, name = match(lex.styles, ["like", article] + words[k:], 0)
+            if n > 2:
+                return k + n - 2 - i, name
+    return 0, None

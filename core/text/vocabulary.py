@@ -456,7 +456,7 @@ BODY_NOUNS = {
     "hand": "arm", "hands": "arm", "arm": "arm", "arms": "arm", "fist": "arm",
     "fists": "arm", "palm": "arm", "palms": "arm", "elbow": "arm", "elbows": "arm",
     "wrist": "arm", "wrists": "arm", "finger": "arm", "fingers": "arm", "shoulder": "arm",
-    "shoulders": "arm",
+    "shoulders": "arm", "handed": "arm",        # "a left-handed wave" (hyphens are spaces)
     "leg": "leg", "legs": "leg", "foot": "leg", "feet": "leg", "knee": "leg", "knees": "leg",
     "ankle": "leg", "ankles": "leg", "toe": "leg", "toes": "leg", "heel": "leg",
     "head": "head", "heads": "head", "neck": "head", "face": "head",
@@ -614,6 +614,15 @@ STEP_NOUNS = ("step", "steps", "pace", "paces")
 # "looks very tired": words between a linking "look" and the style it says
 DEGREE_WORDS = {"very", "so", "quite", "rather", "really", "pretty", "somewhat", "extremely",
                 "a", "bit", "little", "kind", "sort", "of", "slightly", "truly", "fairly"}
+# Where the body faces is not where it goes: "still facing forward" is no walk (parser).
+FACING_WORDS = {"face", "faces", "facing", "faced"}
+
+# The directions of a lean or a bend that are a bow where the body stands (parser).
+BOW_DIRECTIONS = {"lean": (None, "forward"), "bend": (None, "", "forward", "down", "over")}
+
+# Verbs that are actions of their own but only carry a named action after them: "throws a
+# punch" is a punch, "throws a kick" a kick ("throws the ball" stays a throw).
+CARRIER_VERBS = ("throw",)
 FEW_WORDS = ("few", "several")          # "walks a few steps": an amount, not a second action
 COUNT_WORDS = {1: "once", 2: "twice", 3: "three times", 4: "four times", 5: "five times"}
 APPROXIMATE_WORDS = {"about", "around", "roughly", "approximately", "nearly", "almost", "some",
