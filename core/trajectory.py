@@ -9,19 +9,24 @@
 (as its control signal) and the control metrics (as their target) both use it.
 
 Headings are radians about +Z in the convention of core.quat (heading_of, yaw): 0 = facing
--Y, +pi/2 = facing +X. "path" faces along the polyline's tangent, "fixed" keeps the direction
-of the first segment (the character strafes along the rest), a number is a constant heading
-in degrees.
+-Y, +pi/2 = facing +X. "path" faces along the polyline's tangent (turning its corners over
+TURN_SECONDS), "fixed" keeps the direction of the first segment (the character strafes along
+the rest), a number is a constant heading in degrees.
 """
 import json
 import numbers
 
 import numpy as np
 
+from .analysis import smooth
 from .errors import MotionError
 from .quat import heading_of
 
 FACINGS = ("path", "fixed")
+# Facing "path" turns a corner over this long, centred on it: a polyline's heading changes at
+# once at each point, and a body that followed it turned 90 degrees in one frame at an L's
+# corner (a wrist moved 0.54 m) and in steps of 7.5 degrees on a curve of 48 points.
+TURN_SECONDS = 0.5
 
 
 def load_trajectory(path):
@@ -110,8 +115,8 @@ def sample_path(traj, num_frames, fps, turned=0.0):
     Without times the polyline is walked at constant speed by arc length, first point at the
     first frame, last point at the last. With times the positions are interpolated linearly
     in time and held before the first and after the last time (times beyond the motion's end
-    are never reached). Headings are unwrapped (no 2-pi jumps between frames) and change at
-    once at a corner of the polyline."""
+    are never reached; one within its last frame's 1/fps, on that frame). Headings are unwrapped (no 2-pi jumps between frames); facing "path"
+    turns through a corner of the polyline over TURN_SECONDS."""
     t = parse_trajectory(traj)                  # idempotent: parsed dicts pass as they are
     num_frames = int(num_frames)
     fps = float(fps)
@@ -136,13 +141,17 @@ def sample_path(traj, num_frames, fps, turned=0.0):
         frame_t = np.arange(num_frames) / fps
         if times[-1] <= 1.0:                    # fractions of the motion
             frame_t = frame_t / duration if duration > 0 else frame_t
+        else:   # a time in the motion's last frame interval (a 6 s path ending at 6 s, when
+            # the last frame is at 5.97 s) is reached on the last frame
+            times = np.where((times > duration) & (times <= num_frames / fps + 1e-9),
+                             duration, times)
         xp, x, heads = times, frame_t, seg_heading
     pos = np.stack([np.interp(x, xp, pts[:, 0]), np.interp(x, xp, pts[:, 1])], axis=-1)
     k = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, len(heads) - 1)
 
     facing = t["facing"]
     if facing == "path":
-        heading = np.unwrap(heads[k]) + turned
+        heading = smooth(np.unwrap(heads[k]), fps, TURN_SECONDS) + turned
     elif facing == "fixed":
         heading = np.full(num_frames, heads[0] + turned)
     else:

@@ -85,6 +85,11 @@ def test_a_path_starts_from_a_gait_and_is_still_followed_exactly():
     # a path makes whatever it carries travel: a standing clip is no start for it
     assert started("a woman waves both hands", seconds=6.0) != [None]
     assert started("a woman waves both hands", seconds=6.0, trajectory=path) == [None]
+    # a gait said to go where the path goes is the data's forward gait along it (from noise,
+    # "walks in a circle" raised its knees); a run stays a run
+    for text, gait in (("a person walks in a circle", "walk"), ("someone jogs around", "run")):
+        (m,) = generate(Request(text=text, seconds=5.0, trajectory=path))
+        assert m.meta["memory"] is not None and f"_{gait}_" in m.meta["memory"]["file"], text
 
 
 def test_edits_keyframes_and_loops_start_from_noise():

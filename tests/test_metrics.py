@@ -172,6 +172,30 @@ def test_sample_path_facing_options():
     np.testing.assert_allclose(one, [[0, 0]])
 
 
+def test_facing_the_path_turns_a_corner_over_turn_seconds():
+    from core.trajectory import TURN_SECONDS
+    fps = 30
+    _, head = sample_path({"points": [[0, 0], [0, -4], [3, -4]]}, 210, fps)   # an L
+    step = np.rad2deg(np.abs(np.diff(head)))
+    assert step.max() < 90 / (TURN_SECONDS * fps) + 0.5        # not 90 degrees in one frame
+    corner = 4 / 7 * 209                                         # the frame at the corner
+    half = TURN_SECONDS * fps / 2 + 1
+    assert np.rad2deg(head[: int(corner - half)]) == pytest.approx(0.0, abs=1e-9)
+    assert np.rad2deg(head[int(corner + half) + 1:]) == pytest.approx(90.0, abs=1e-9)
+    # a curve given as many points turns smoothly, along its tangent
+    a = np.linspace(0, 2 * np.pi, 49)
+    _, head = sample_path({"points": np.stack([2 * np.sin(a), 2 * np.cos(a)], -1).tolist()},
+                          300, fps)
+    assert np.rad2deg(np.abs(np.diff(head))).max() < 2 * 360 / 300
+
+
+def test_a_timed_path_ending_at_the_motions_length_reaches_its_last_point():
+    pos, _ = sample_path({"points": [[0, 0], [0, -6]], "times": [0, 6]}, 180, 30)
+    np.testing.assert_allclose(pos[-1], [0, -6], atol=1e-12)
+    pos, _ = sample_path({"points": [[0, 0], [0, -8]], "times": [0, 8]}, 180, 30)
+    assert pos[-1, 1] == pytest.approx(-8 * 179 / 30 / 8)     # beyond the end: never reached
+
+
 @pytest.mark.parametrize("bad, key", [
     ({}, "points"),
     ({"points": [[0, 0]]}, "points"),

@@ -361,6 +361,17 @@ def path_turned(periods):
     return WAY_FACING.get(ways.pop(), 0.0) if len(ways) == 1 else 0.0
 
 
+def forward_gait(period):
+    """The period's part texts with its walking or running legs said as the data's forward
+    gait ("walks in a circle" -> "walks forward"), or None where its legs do neither."""
+    legs = _words(period["parts"].get("left_leg")) | _words(period["parts"].get("right_leg"))
+    gait = "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
+    if gait is None:
+        return None
+    said = V.content_parts(gait)
+    return dict(period["parts"], **{k: said[k] for k in LEGS})
+
+
 def _straight(way, metres):
     dx, dy = IMPLIED_DIRECTIONS[way]
     return {"points": [[0.0, 0.0], [round(dx * metres, 4), round(dy * metres, 4)]],

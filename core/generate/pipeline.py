@@ -165,8 +165,15 @@ def _memory_starts(req, periods, seeds, model, seconds):
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
     if req.trajectory is not None:       # the path says the distance: a clip need not
         periods = compose.unsaid_distances(periods)
-    return bank.starts(periods[0]["parts"], compose.style_of(req), seeds, seconds, said,
-                       forward=req.trajectory is not None)
+    style, along = compose.style_of(req), req.trajectory is not None
+    starts = bank.starts(periods[0]["parts"], style, seeds, seconds, said, forward=along)
+    if starts is None and along and not compose.path_turned(periods):
+        # the path says where a gait goes ("walks in a circle" along a circle): from noise,
+        # its legs rose to the knee (0.6 m ankles) in 6 of 6; the data's forward gait's take
+        forward = compose.forward_gait(periods[0])
+        if forward is not None:
+            starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
+    return starts
 
 
 def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init, x):
