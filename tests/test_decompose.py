@@ -43,9 +43,9 @@ CASES = [
      [{"ra": "waves the right hand", "w": 1.0},
       {"ll": "takes a few steps forward", "rl": "takes a few steps forward",
        "tr": "moves forward", "w": 1.5}]),
-    ("A man runs backward", None,
-     [{"ll": "runs backward", "rl": "runs backward", "tr": "backward", "la": "swing",
-       "ra": "swing"}]),
+    ("A man runs backward", None,       # the data runs only forward: its backward walk, quickly
+     [{"ll": "walks backward quickly", "rl": "walks backward quickly", "tr": "backward",
+       "la": "swing", "ra": "swing"}]),
     # left / right / both
     ("a man kicks with his right foot", None,
      [{"rl": "kicks with the right leg", "ll": ("supports", "!kick"), "la": "balance",
@@ -752,3 +752,42 @@ def test_typing_slips_are_mended_and_real_words_are_not():
     for word in ("tried", "talked", "having", "height", "mops", "hoops", "juggles", "form"):
         assert correction(word) is None, word
     assert correction("rihgt") == "right" and correction("sidways") == "sideways"
+
+
+def test_gait_verbs_that_say_their_way_and_runs_the_data_has_only_forward():
+    legs = lambda text: decompose(text)["parts"]["left_leg"]     # noqa: E731
+    assert legs("he retreats") == "walks backward"
+    assert legs("strafes left") == legs("slides to the right with side steps") == "walks sideways"
+    assert legs("RUN BACKWARDS") == "walks backward quickly"
+    assert legs("runs forward") == "runs forward"
+    assert legs("retreats backward step by step") == "walks backward step by step"
+
+
+def test_turns_curves_greetings_and_stretches_said_other_ways():
+    assert decompose("walks in an arc toward the right")["parts"]["left_leg"] == \
+        "walks forward turning right"
+    d = decompose("bends at the waist in greeting")["parts"]
+    assert d["torso"] == "bows forward" and d["right_arm"] == V.IDLE["right_arm"]
+    assert decompose("bows and waves hello")["parts"]["right_arm"] == "waves the right hand"
+    assert _arms("stretches both arms to the sky") == ("raises both hands", "raises both hands")
+    assert _arms("a man stretches his arms")[0] == "stretches both arms up"   # as the verb says
+    assert _arms("stretches his arms out")[0] == "stretches both arms out"
+    assert _arms("flaps his right hand hello")[1] == "waves the right hand"
+    assert decompose("walks in rhythm, like dancing to a song")["style"] == "musical"
+    assert decompose("a young boy walks forward like a little child")["style"] == "childish"
+    assert decompose("swaggering forward like a gangster")["parts"]["left_leg"] == "walks forward"
+
+
+def test_words_only_the_decomposer_reads_are_no_caption_words():
+    # a verb or style word added to the caption tables changes training and bench captions
+    assert not set(V.READ_ACTION_SYNONYMS) & set(V.ACTION_SYNONYMS)
+    for name, words in V.READ_STYLE_WORDS.items():
+        assert not set(words) & set(V.style_words(name))
+
+
+def test_a_text_that_names_no_motion_and_a_bare_way_read_as_said():
+    from core.text.parser import says_no_motion, says_only_a_way
+    assert all(says_no_motion(t) for t in ("proud", "like a giant", "an old woman", "angrily"))
+    assert not says_no_motion("a person walks") and not says_no_motion("juggles")
+    assert all(says_only_a_way(t) for t in ("forward", "sideways left", "to the left"))
+    assert not says_only_a_way("moves forward") and not says_only_a_way("turn right")

@@ -306,7 +306,7 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("someone steps to the right", (-5.4, 0.0)),         # steps to a side: a sideways walk
     ("someone walks to the right", None),                # a walk to a side said without it
     ("a person walks forward", None), ("a person walks forward and turns left", None),
-    ("a person runs backwards", None),                   # no data of it: left to the network
+    ("a person runs backwards", (0.0, 5.4)),             # no data of it: a quick backward walk
     ("a person walks backwards, then waves", None),      # two periods
     ("a person waves the left hand", None),
     ("a person walks forward about 3 metres", (0.0, -3.0)),          # a said distance
@@ -315,7 +315,7 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("walks backwards 3 meters", (0.0, 3.0)),
     ("a person walks forward 2 km", None),               # no walk is that fast: the network's
     ("a person walks backwards 60 metres", (0.0, 5.4)),  # ... and backward, the usual speed
-    ("a person runs backwards 3 metres", None),
+    ("a person runs backwards 3 metres", (0.0, 3.0)),
     ("a person walks forward and turns left about 3 metres", None),
     ("a person walks forward 3 metres and back", None),      # it comes back: not a line
     ("someone sprints forward 10 metres", (0.0, -10.0)),
@@ -1161,3 +1161,28 @@ def test_the_network_reads_a_text_with_its_slips_mended():
     assert p["text"] == "a man walks forward" and p["parts"]["left_leg"] == "walks forward"
     (p,) = compose.plan(Request(text="a man walks forward").validated()[0])
     assert p["text"] == "a man walks forward"
+
+
+@pytest.mark.parametrize("text, parts, legs, style", [
+    ("proud", {"trajectory": "walk", "left_arm": "natural swing"}, "walks forward", "proud"),
+    ("like a giant", {"trajectory": "sprint"}, "sprints forward", "giant"),
+    ("", {"trajectory": "sideways left"}, "walks sideways", None),
+    ("", {"trajectory": "forward", "right_arm": "arm up"}, "walks forward", None)])
+def test_part_texts_beside_a_style_or_a_bare_way_move_as_said(text, parts, legs, style):
+    # "proud" alone stood every part still, and "forward" alone moved nothing
+    from core.generate import compose
+    req = Request(text=text, parts=parts).validated()[0]
+    (p,) = compose.plan(req)
+    assert p["parts"]["left_leg"] == legs and compose.style_of(req) == style
+
+
+def test_a_way_given_to_the_trajectory_is_said_with_the_legs_gait():
+    from core.generate import compose
+    walk = {"left_leg": "walk", "right_leg": "walk"}
+    assert compose.parts_sentence(dict(walk, trajectory="turn right")) == \
+        "a person walk turning right"
+    assert compose.parts_sentence(dict(walk, trajectory="moves backward")) == \
+        "a person walk backward"
+    # forward is the legs' own way: "runs" with "moves forward quickly" stays "runs"
+    assert compose.parts_sentence(dict(walk, trajectory="moves forward quickly")) == \
+        "a person walk"

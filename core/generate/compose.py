@@ -16,6 +16,7 @@ from ..skeleton import PARTS
 from ..text import vocabulary as V
 from ..text.captions import article, verb_phrases
 from ..text.schema import asks_any_style
+from ..text.parser import says_only_a_way
 from ..text.spelling import spelled
 from .sampler import Conditioning
 
@@ -38,9 +39,12 @@ def _plan(request):
     from ..text.decompose import decompose
     # both sides told one action are said as the data says it, beside a text too ("a person
     # walks forward" with both arms told "raises the ... hand": idle 3 of 3, BENCHMARKS.md)
-    given = both_sides(with_sides(request.parts))
+    given = both_sides(with_sides(_with_verbs(request.parts)))
     said = _said_style(request)
-    text = request.text or parts_sentence(given, said)
+    typed = typed_text(request)
+    if request.text and not typed:      # "proud" beside part texts: the style of theirs
+        said = said or style_of(request)
+    text = typed or parts_sentence(given, said)
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
@@ -53,7 +57,7 @@ def _plan(request):
         glob = spelled(text) if own else _styled(p["text"], style)   # slips mended, as read
         # where the decomposer did not know a built sentence it gave every part its words ("a
         # person juggles": the legs would juggle): the parts left unsaid stay idle then
-        unknown = not request.text and len(set(p["parts"].values())) == 1
+        unknown = not typed and len(set(p["parts"].values())) == 1
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
         out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
     return out
@@ -124,6 +128,27 @@ def style_of(request):
     style = _said_style(request) or (
         decompose(request.text).get("style") if request.text else None)
     return style or (V.ANY_STYLE if asks_any_style(request.style) else None)
+
+
+def typed_text(request):
+    """The request's text as a motion to decompose; None where it has none or, beside part
+    texts, says only who moves and how ("proud", "like a giant", "an old woman"): its parts'
+    sentence is the motion then (decomposed alone, "proud" stood every part still)."""
+    from ..text.parser import says_no_motion
+    if not request.text or request.parts and says_no_motion(request.text):
+        return None
+    return request.text
+
+
+def _with_verbs(parts):
+    """A trajectory text that is only a way ("forward", "sideways left", "to the left") said
+    as a move that way ("moves forward"): a part-text sentence "a person forward" moved
+    nothing."""
+    out = dict(parts)
+    text = out.get("trajectory")
+    if text and says_only_a_way(text):
+        out["trajectory"] = f"moves {text.strip()}"
+    return out
 
 
 def _said_style(request):
@@ -203,9 +228,10 @@ def later_arms(request):
     other's action and the second stood still (`tools/part_only_check.py --mixed-arms`,
     BENCHMARKS.md). None for text requests, edits, keyframes and loops (an edit of every frame
     would move their known values)."""
-    if request.text or request.edit is not None or request.keyframes is not None or request.loop:
+    if typed_text(request) or request.edit is not None or request.keyframes is not None \
+            or request.loop:
         return []
-    given = both_sides(with_sides(request.parts))
+    given = both_sides(with_sides(_with_verbs(request.parts)))
     moving = {k for k, t in given.items() if not _idle(k, t)}
     arms = [k for k in ARMS if k in given]
     if len(arms) == 2 and set(arms) <= moving and len({_arm_action(given[k]) for k in arms}) == 2:
@@ -463,6 +489,25 @@ def _idle(part, text):
 SENTENCE_ORDER = ("left_leg", "right_leg", "torso", "head", "left_arm", "right_arm")
 
 
+# The words that say which way a body goes (a leg text with one already says its way).
+WAY_WORDS = {w for phrase in list(V.DIRECTIONS) + list(V.TURNS) for w in phrase.split()
+             if w not in ("to", "the", "his", "her", "in", "of")} | {"turning", "turns"}
+
+
+def _way(text):
+    """The way a trajectory text goes, said after a gait ("turn right" -> "turning right",
+    "moves sideways to the left" -> "sideways to the left"), or None."""
+    said = (_said_alone(text) or {}).get("trajectory", "") if text else ""
+    verb, _, rest = said.partition(" ")
+    if verb == "turns" and rest:
+        return f"turning {rest}"
+    if "turning" in rest.split():
+        return rest[rest.index("turning"):]
+    if verb != "moves" or not rest or rest.split()[0] == "forward":
+        return None                         # forward is the legs' own way
+    return rest
+
+
 def parts_sentence(parts, style=None):
     """The sentence of a request that gives part texts only: its parts' phrases that do
     something, joined as one caption ("a person walks forward and waves the left hand"), or
@@ -473,7 +518,10 @@ def parts_sentence(parts, style=None):
     # a phrase's own full stop would end the sentence there (a second period)
     moving = {k: t.rstrip(" .!;,") for k, t in parts.items() if t and t != V.IDLE[k]}
     if "left_leg" in moving or "right_leg" in moving:
-        moving.pop("trajectory", None)          # the legs' phrase says where it goes
+        way = _way(moving.pop("trajectory", None))  # the legs' phrase says where it goes,
+        for k in ("left_leg", "right_leg"):         # or the trajectory's way where it names
+            if way and k in moving and not _words(moving[k]) & WAY_WORDS:   # none: "walk"
+                moving[k] = f"{moving[k]} {way}"                 # with "turn right"
     phrases = []
     for k in SENTENCE_ORDER + ("trajectory",):
         if k in moving and moving[k] not in phrases:

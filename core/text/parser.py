@@ -310,6 +310,10 @@ def _find_actions(seg):
             i += 1
             continue
         n, action = match(lex.actions, lemmas, i)
+        how = match(lex.manner, words, i)[0]
+        if n and how > n:       # "step by step" is how, not a step
+            i += how
+            continue
         # "puts his hands down", "picks the box up"; the split verb over the one word:
         # "throws her hands up" raises them
         particle = None if n > 1 else _split_particle(toks, lemmas, i, blocked)
@@ -333,6 +337,12 @@ def _find_actions(seg):
             i += n
         else:
             i += 1
+    if not seg.actions:     # a gait said as its style's word: "swaggering forward"
+        k = next((k for k, t in enumerate(toks) if t.style and t.word.endswith(("s", "ing"))
+                  and lex.actions.get((t.lemma,)) in V.LOCOMOTION_ACTIONS), None)
+        if k is not None:
+            seg.actions.append(_Action(lex.actions[(toks[k].lemma,)], k, k + 1))
+            seg.actions[-1].verb = toks[k].lemma
     if not any(a.action in V.LOCOMOTION_ACTIONS for a in seg.actions):
         _guess_locomotion(seg, toks, blocked)
     seg.actions.sort(key=lambda a: a.start)
@@ -684,11 +694,19 @@ def _modifiers(a, toks, prv, nxt, blocked):
     if a.action == "turn" and a.direction is None and a.start and words[a.start - 1] in (
             "left", "right") and a.start - 1 not in used:
         a.direction = words[a.start - 1]         # "makes a sharp left turn"
+    if a.action in V.RAISED_BY_DIRECTION and _limb(a) == "arm" and \
+            a.direction == V.RAISED_BY_DIRECTION[a.action]:     # said: "stretches" stays
+        a.action, a.direction, a.side = "raise", None, a.side or spec.get("side")
     if a.direction is not None and a.direction == V.IMPLIED_DIRECTIONS.get(a.action):
         a.direction = None              # "raises his hands up": "raises both hands"
     if a.direction is None and a.action in ("walk", "run", "dash", "step") and "back" in [
             words[k] for k in pre] + [toks[a.start].lemma]:  # "backs away", "back up"
         a.direction = "backward"
+    if a.direction is None and a.verb in V.VERB_DIRECTIONS:
+        a.direction = V.VERB_DIRECTIONS[a.verb]
+    if a.action in V.FORWARD_ONLY_GAITS and a.direction in ("backward", "sideways"):
+        a.action = "walk"           # "runs backwards": the data's backward walk, quickly
+        a.suffix.append("quickly")
     # amounts: "about 3 metres", "five steps", "90 degrees", "twice", "three times"
     span = list(pre) + list(range(a.start, nxt))
     taken = -1                          # the last word of a number read ("half a metre")
@@ -945,8 +963,16 @@ def _standing_bows(actions):
     return actions
 
 
+def _greeting_bows(actions):
+    """A greeting said beside a bow is the bow ("bends at the waist in greeting", "leans
+    forward to greet someone"), not a wave as well."""
+    if not any(a.action == "bow" for a in actions):
+        return actions
+    return [a for a in actions if a.verb not in V.GREETING_VERBS]
+
+
 def _period(group, text):
-    actions = _standing_bows(_fold_turns([a for s in group for a in s.actions]))
+    actions = _greeting_bows(_standing_bows(_fold_turns([a for s in group for a in s.actions])))
     driven, side_texts, weight = {}, {}, 0.0
     for a in actions:
         moves, also, w = _action_texts(a)
@@ -1004,6 +1030,32 @@ def decompose(text, style=None):
     out = {"text": original, "style": style_name(style) if style is not None else found,
            "parts": summary(periods), "periods": periods, "source": "rules"}
     return out
+
+
+def _read(text):
+    """The tokens of a text as the decomposer reads them, style words marked."""
+    toks = tokenise(spelled(truncate(normalise(strip_control(text)))))
+    find_style(toks)
+    return toks
+
+
+def says_no_motion(text):
+    """Whether a text says only who moves and how ("proud", "like a giant", "an old woman",
+    "angrily"): no word beyond style words, who moves and punctuation."""
+    return not _content(_read(text))
+
+
+def says_only_a_way(text):
+    """Whether a text is only a direction ("forward", "sideways left", "to the left"): no
+    verb to move that way."""
+    words = [t.word for t in _read(text) if t.word not in ".,;!?"]
+    lex, i = lexicon(), 0
+    while i < len(words):
+        n = match(lex.directions, words, i)[0] or match(lex.turns, words, i)[0]
+        if not n:
+            return False
+        i += n
+    return bool(words)
 
 
 def _returns(segs):

@@ -67,7 +67,7 @@ def _known():
     for name in dir(V):
         if name.isupper():
             _collect(getattr(V, name), words)
-    for phrase in V.ACTION_SYNONYMS:
+    for phrase in {**V.ACTION_SYNONYMS, **V.READ_ACTION_SYNONYMS}:
         words.update(_forms(phrase.split()[0]))
     return frozenset(words)
 

@@ -40,15 +40,15 @@ class Lexicon:
     """The vocabulary's tables turned into matchers (built once, on first use)."""
 
     def __init__(self):
-        self.verb_words = {w for p in V.ACTION_SYNONYMS for w in p.split()} | set(
-            V.APPROACH_VERBS)
+        synonyms = {**V.ACTION_SYNONYMS, **V.READ_ACTION_SYNONYMS}
+        self.verb_words = {w for p in synonyms for w in p.split()} | set(V.APPROACH_VERBS)
         # phrases stored as lemmas, the form tokens are matched in
         self.actions = {tuple(self.lemma(w) for w in p.split()): action
-                        for p, action in V.ACTION_SYNONYMS.items()}
+                        for p, action in synonyms.items()}
         self.actions.update({(verb,): "walk" for verb in V.APPROACH_VERBS})
         self.styles = {}
         for name in V.STYLES:
-            for phrase in V.style_words(name):
+            for phrase in V.style_words(name) + V.READ_STYLE_WORDS.get(name, ()):
                 self.styles.setdefault(tuple(phrase.split()), name)
         for label, name in V.STYLE_OF_LABEL.items():
             self.styles.setdefault(tuple(label.split("-")), name)
@@ -141,15 +141,18 @@ def tokenise(text):
 
 
 def find_style(toks):
-    """Mark style words; return the first style named (by position) or None."""
+    """Mark style words; return the style of the first "like a ..." named, else the first
+    style named (by position), or None."""
     lex = lexicon()
     words = [t.word for t in toks]
-    found = None
+    found = character = None
     i = 0
     while i < len(toks):
         n, name = _character(lex, words, i) if words[i] == "like" else (0, None)
         if n == 0:
             n, name = match(lex.styles, words, i)
+        if n and words[i] == "like":    # who the body moves like, over how they are said
+            character = character or name   # to be: "a young boy walks like a little child"
         if n == 0 and "-" in words[i]:
             n, name = (1, lex.styles.get(tuple(words[i].split("-"))))
             n = n if name else 0
@@ -160,7 +163,7 @@ def find_style(toks):
             i += n
         else:
             i += 1
-    return found
+    return character or found
 
 
 def _character(lex, words, i):

@@ -230,6 +230,11 @@ ACTION_SYNONYMS = {
     "cross his arms": "cross_arms", "cross her arms": "cross_arms", "fold arms": "cross_arms",
 }
 
+# Verbs the decomposer reads that captions never write (ACTION_SYNONYMS' single words are
+# both: a verb added there is a caption's word for that action in training and in the bench).
+READ_ACTION_SYNONYMS = {"retreat": "walk", "strafe": "step", "side step": "step",
+                        "flap": "wave", "arc": "turn"}
+
 # Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
 # were checked on the retarget clips (wrist travel and height): bye and guide use the right
 # hand, respond the left, byebye, call, punch and slash both; kick is a right-leg kick.
@@ -349,6 +354,11 @@ STYLES = {
                                 "like a delinquent", "like a hoodlum", "with a swagger")},
 }
 
+# Style words the decomposer reads that captions never write (STYLES' words are both: a word
+# added there changes the training and bench captions).
+READ_STYLE_WORDS = {"musical": ("in rhythm", "to the rhythm", "to a song", "like dancing",
+                                "as if dancing")}
+
 # A style a user may ask for that names none: the text's own style, or where the text says
 # none, any style the data has for what it does (core.generate.memory; "normal" otherwise).
 ANY_STYLE = "any"
@@ -411,7 +421,9 @@ DIRECTIONS = {
 
 # Turning: words after "turn" -> turn text.
 TURNS = {"left": "left", "to the left": "left", "right": "right", "to the right": "right",
-         "around": "around", "back": "around"}
+         "toward the left": "left", "toward the right": "right", "towards the left": "left",
+         "towards the right": "right", "to his left": "left", "to his right": "right",
+         "to her left": "left", "to her right": "right", "around": "around", "back": "around"}
 
 NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6,
            "seven": 7, "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
@@ -449,7 +461,13 @@ REPEATS = {"once": 1, "twice": 2, "thrice": 3, "two times": 2, "three times": 3,
 MANNER = ("slightly", "a little", "a bit", "quickly", "fast", "slowly", "rapidly", "gently",
           "high", "deeply", "briefly", "wildly", "hard", "softly", "lightly", "carefully",
           "steadily", "widely", "gradually", "suddenly", "smoothly", "quietly", "far", "low",
-          "back and forth", "up and down")
+          "back and forth", "up and down", "step by step")
+# The data runs only forward (no run-back or sideways run clips): said another way, a run is
+# that way's walk (parser).
+FORWARD_ONLY_GAITS = ("run", "dash")
+# Gait verbs that say their way: "retreats" backs away, "strafes" and "sidesteps" go sideways.
+VERB_DIRECTIONS = {"retreat": "backward", "sidestep": "sideways", "side step": "sideways",
+                   "strafe": "sideways"}
 
 # Body nouns -> role (the limb an action applies to).
 BODY_NOUNS = {
@@ -571,7 +589,8 @@ ARM_DIRECTIONS = {
     "in front of her": "forward", "in front of them": "forward", "in front of body": "forward",
     "up": "up", "upward": "up", "upwards": "up", "straight up": "up", "overhead": "up",
     "above head": "up", "over head": "up", "high": "up", "up high": "up", "in air": "up",
-    "into air": "up", "up in air": "up", "skyward": "up",
+    "into air": "up", "up in air": "up", "skyward": "up", "to sky": "up", "toward sky": "up",
+    "towards sky": "up", "to ceiling": "up", "up to sky": "up",
     "down": "down", "downward": "down", "downwards": "down",
     "behind back": "behind the back", "behind": "behind the back",
     "back": "backward", "backward": "backward", "backwards": "backward",
@@ -614,6 +633,12 @@ STEP_NOUNS = ("step", "steps", "pace", "paces")
 # "looks very tired": words between a linking "look" and the style it says
 DEGREE_WORDS = {"very", "so", "quite", "rather", "really", "pretty", "somewhat", "extremely",
                 "a", "bit", "little", "kind", "sort", "of", "slightly", "truly", "fairly"}
+# An arm stretched or reached up is the data's raise (parser): "stretches both arms to the sky".
+RAISED_BY_DIRECTION = {"stretch": "up", "reach": "up"}
+
+# Verbs of a greeting that a bow beside them already is (parser): "bows in greeting".
+GREETING_VERBS = {"greet"}
+
 # Where the body faces is not where it goes: "still facing forward" is no walk (parser).
 FACING_WORDS = {"face", "faces", "facing", "faced"}
 
