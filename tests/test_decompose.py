@@ -791,3 +791,12 @@ def test_a_text_that_names_no_motion_and_a_bare_way_read_as_said():
     assert not says_no_motion("a person walks") and not says_no_motion("juggles")
     assert all(says_only_a_way(t) for t in ("forward", "sideways left", "to the left"))
     assert not says_only_a_way("moves forward") and not says_only_a_way("turn right")
+
+
+def test_a_turn_said_after_a_gait_with_a_comma_is_the_gaits_turn_and_nouns_in_ed_no_verbs():
+    d = decompose("walk forward, turning gradually to the left")
+    assert len(d["periods"]) == 1 and d["parts"]["left_leg"] == "walks forward turning left"
+    assert len(decompose("a person walks forward and turns left")["periods"]) == 2
+    assert len(decompose("sprinting, full speed ahead")["periods"]) == 1
+    assert decompose("backpedal quickly")["parts"]["left_leg"] == "walks backward quickly"
+    assert decompose("walking w/ pride")["style"] == "proud"

@@ -1186,3 +1186,12 @@ def test_a_way_given_to_the_trajectory_is_said_with_the_legs_gait():
     # forward is the legs' own way: "runs" with "moves forward quickly" stays "runs"
     assert compose.parts_sentence(dict(walk, trajectory="moves forward quickly")) == \
         "a person walk"
+
+
+def test_a_text_the_decomposer_does_not_know_beside_part_texts_is_heard_not_spread():
+    # "grumpy" gave its word to every part the user left unsaid
+    from core.generate import compose
+    req = Request(text="grumpy", parts={"trajectory": "forward"}).validated()[0]
+    (p,) = compose.plan(req)
+    assert p["parts"]["left_leg"] == "walks forward" and p["parts"]["head"] == V.IDLE["head"]
+    assert p["text"].endswith(", grumpy")

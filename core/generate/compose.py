@@ -16,7 +16,7 @@ from ..skeleton import PARTS
 from ..text import vocabulary as V
 from ..text.captions import article, verb_phrases
 from ..text.schema import asks_any_style
-from ..text.parser import says_only_a_way
+from ..text.parser import says_no_motion, says_only_a_way
 from ..text.spelling import spelled
 from .sampler import Conditioning
 
@@ -42,9 +42,12 @@ def _plan(request):
     given = both_sides(with_sides(_with_verbs(request.parts)))
     said = _said_style(request)
     typed = typed_text(request)
+    text = typed or parts_sentence(given, said)
     if request.text and not typed:      # "proud" beside part texts: the style of theirs
         said = said or style_of(request)
-    text = typed or parts_sentence(given, said)
+        text = parts_sentence(given, said)
+        if text and not says_no_motion(request.text):     # "grumpy": the network hears it
+            text = f"{text}, {request.text.strip(' .,;!?')}"
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
@@ -132,12 +135,23 @@ def style_of(request):
 
 def typed_text(request):
     """The request's text as a motion to decompose; None where it has none or, beside part
-    texts, says only who moves and how ("proud", "like a giant", "an old woman"): its parts'
-    sentence is the motion then (decomposed alone, "proud" stood every part still)."""
-    from ..text.parser import says_no_motion
-    if not request.text or request.parts and says_no_motion(request.text):
+    texts, names no motion the decomposer knows ("proud", "like a giant", "grumpy"): its
+    parts' sentence is the motion then (decomposed alone, "proud" stood every part still and
+    "grumpy" gave its word to every part the user left unsaid)."""
+    from ..text.decompose import decompose
+    if not request.text:
+        return None
+    if request.parts and (says_no_motion(request.text) or _unknown(
+            decompose(request.text)["periods"])):
         return None
     return request.text
+
+
+def _unknown(periods):
+    """Whether a decomposition is the decomposer's fallback: one period whose every part has
+    the text's own words."""
+    return len(periods) == 1 and len(set(periods[0]["parts"].values())) == 1 and \
+        periods[0]["parts"]["left_leg"] not in V.IDLE.values()
 
 
 def _with_verbs(parts):

@@ -501,8 +501,9 @@ def _guess_locomotion(seg, toks, blocked):
         prev = words[k - 1] if k > 0 else ""
         if prev in V.DETERMINERS or prev.isdigit() or prev in V.NUMBERS:
             continue  # a noun: "the ball forward", "three times forward"
-        if not (w.endswith(("s", "ed", "ing")) or k == 0 or prev in V.SUBJECT_WORDS):
-            continue
+        if not (w.endswith(("s", "ed", "ing")) and not w.endswith("eed") or k == 0
+                or prev in V.SUBJECT_WORDS):
+            continue    # "full speed ahead": a noun ending in -ed is no verb
         negated = any(x in V.NEGATORS for x in words[max(0, k - 2):k])
         a = _Action("walk", k, k + 1, negated)
         a.verb, a.guessed = w, True
@@ -930,7 +931,8 @@ def _periods(segs):
                     a.action == b.action and a.side is None and b.side and not a.state
                     and _limb(a) == "arm" for b in s.actions)]
         driven = set().union(*(_drives(g) for g in groups[-1]))
-        conflict = bool(driven & _drives(s))
+        conflict = bool(driven & _drives(s)) and not (s.kind == "comma" and _turns_a_gait(
+            groups[-1], s))
         if s.kind == "comma":
             # ", waving his hand" / ", arms stretched out" join; so does a leading
             # "Waving both hands, he runs" (an -ing clause that opens the period)
@@ -969,6 +971,13 @@ def _greeting_bows(actions):
     if not any(a.action == "bow" for a in actions):
         return actions
     return [a for a in actions if a.verb not in V.GREETING_VERBS]
+
+
+def _turns_a_gait(group, seg):
+    """ "walks forward, turning gradually to the left": a clause of turns after a gait is the
+    gait's turn (_fold_turns), not a turn of its own after it."""
+    return all(a.action == "turn" for a in seg.actions) and seg.actions and any(
+        a.action in V.LOCOMOTION_ACTIONS for g in group for a in g.actions)
 
 
 def _period(group, text):

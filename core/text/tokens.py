@@ -100,6 +100,7 @@ def normalise(text):
     text = re.sub(r"[\u2018\u2019\u02bc`´]", "'", text)
     text = re.sub(r"[\u2010-\u2015]", "-", text)
     text = re.sub(r"n't\b", " not", text)
+    text = re.sub(r"\bw/(?=\s|[a-z])", "with ", text)     # "walking w/ pride"
     text = re.sub(r"'(s|re|ll|d|ve|m)\b", "", text)
     text = "".join(c if c.isalnum() or c in " .,;!?'-°" else " " for c in text)
     return " ".join(text.split())

@@ -233,7 +233,7 @@ ACTION_SYNONYMS = {
 # Verbs the decomposer reads that captions never write (ACTION_SYNONYMS' single words are
 # both: a verb added there is a caption's word for that action in training and in the bench).
 READ_ACTION_SYNONYMS = {"retreat": "walk", "strafe": "step", "side step": "step",
-                        "flap": "wave", "arc": "turn"}
+                        "flap": "wave", "arc": "turn", "backpedal": "walk"}
 
 # Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
 # were checked on the retarget clips (wrist travel and height): bye and guide use the right
@@ -466,7 +466,7 @@ MANNER = ("slightly", "a little", "a bit", "quickly", "fast", "slowly", "rapidly
 # that way's walk (parser).
 FORWARD_ONLY_GAITS = ("run", "dash")
 # Gait verbs that say their way: "retreats" backs away, "strafes" and "sidesteps" go sideways.
-VERB_DIRECTIONS = {"retreat": "backward", "sidestep": "sideways", "side step": "sideways",
+VERB_DIRECTIONS = {"retreat": "backward", "backpedal": "backward", "sidestep": "sideways", "side step": "sideways",
                    "strafe": "sideways"}
 
 # Body nouns -> role (the limb an action applies to).
