@@ -1,11 +1,12 @@
 """Foot skate on paths the bench does not have: six curves at other speeds and with other
-wordings, two seeds each, for a trained generator folder.
+wordings, gaits said another way, and corners, two seeds each, for a trained generator folder.
 
     .venv/bin/python tools/path_check.py [--model DIR] [--seeds 2] [--bench] [--setting S]
 
 Prints, per path, the skate ratio at 20 fps (core.metrics.skate_ratio: a toe within 2 cm of its
 lowest height moving more than 2.5 cm a frame), the largest distance of the pelvis from the
-path, and what the evaluator reads the legs as; then the mean skate (with --bench, also the
+path, and what the evaluator reads the legs as (at corners: the largest turn of the pelvis in
+one frame and the highest ankle, 0.22-0.26 m in a walk); then the mean skate (with --bench, also the
 bench's own path tasks' mean skate at the same number of seeds). The bench's four paths are
 eight samples: a change to the feet is checked here before it is believed (BENCHMARKS.md).
 --setting: foot or sampler settings as tools/sampler_check.py's (e.g. clearance=0,heading=0).
@@ -24,6 +25,8 @@ from core.evaluate import get_evaluator  # noqa: E402
 from core.generate import Request, generate  # noqa: E402
 from core.generate.adapters import task_request  # noqa: E402
 from core.generate.sampler import MODEL_DIR, get_model  # noqa: E402
+from core.quat import yaw  # noqa: E402
+from core.skeleton import JOINT_INDEX as J  # noqa: E402
 from core.trajectory import sample_path  # noqa: E402
 from tools.sampler_check import SETTINGS, applied, parse  # noqa: E402
 
@@ -42,6 +45,19 @@ PATHS = {   # name: (x, y points, seconds, text); about 0.8 to 1.6 m/s
                                 "a person jogs"),
 }
 _ARC = (3 * np.sin(_S * np.pi / 2), 3 - 3 * np.cos(_S * np.pi / 2))   # a quarter circle, 4.7 m
+_C = np.linspace(0, 2 * np.pi, 49)
+CORNERS = {  # a corner, a tight U-turn, a closed curve said in words (an independent check's)
+    "L corner": (np.r_[0 * _S[:21], 3 * _S[1:21] / _S[20]], np.r_[-4 * _S[:21] / _S[20],
+                                                             -4 + 0 * _S[1:21]], 7,
+                 "a person walks"),
+    "U-turn, 0.5 m radius": (np.r_[0 * _S[:15], 0.5 - 0.5 * np.cos(np.linspace(0, np.pi, 13)),
+                                   1 + 0 * _S[:15]],
+                             np.r_[-3 * _S[:15] / _S[14], -3 - 0.5 * np.sin(np.linspace(
+                                 0, np.pi, 13)), -3 + 3 * _S[:15] / _S[14]], 7,
+                             "a person walks"),
+    "closed circle, said": (2 * np.sin(_C), 2 * np.cos(_C) - 2, 10,
+                            "a person walks in a circle"),
+}
 WAYS = {    # gaits said another way than forward, along paths facing "path" (printed apart)
     "backward line": (0 * _S, 4.8 * _S, 6, "a person walks backwards"),
     "backward arc": (*_ARC, 6, "a man walks backwards slowly"),
@@ -93,6 +109,15 @@ def report(args):
               f"{max(x['facing_err_max_deg'] for x in c):.4f} deg  mean path error "
               f"{max(x['avg_err_m'] for x in c):.4f} m  skate "
               f"{' '.join(f'{M.skate_ratio(m, TRAIN_FPS):.3f}' for m in ms)}  "
+              f"legs {', '.join(legs)}", flush=True)
+    for name, (x, y, seconds, text) in CORNERS.items():   # how fast the body turns, feet
+        traj, ms = _walked(x, y, seconds, text, model, args.seeds)
+        step = max(np.rad2deg(np.abs(np.diff(np.unwrap(yaw(m.rotations[:, 0]))))).max()
+                   for m in ms)
+        ankles = max(m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2].max() for m in ms)
+        legs = [p["locomotion"] for p in ev.classify(ms)]
+        print(f"{name:24} largest turn in a frame {step:.1f} deg  highest ankle {ankles:.2f} m  "
+              f"skate {' '.join(f'{M.skate_ratio(m, TRAIN_FPS):.3f}' for m in ms)}  "
               f"legs {', '.join(legs)}", flush=True)
     if args.bench:                           # the suite's own path tasks, same seeds
         tasks = [t for t in bench.suite() if t.get("trajectory")]
