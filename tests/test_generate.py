@@ -1195,3 +1195,30 @@ def test_a_text_the_decomposer_does_not_know_beside_part_texts_is_heard_not_spre
     (p,) = compose.plan(req)
     assert p["parts"]["left_leg"] == "walks forward" and p["parts"]["head"] == V.IDLE["head"]
     assert p["text"].endswith(", grumpy")
+
+
+def test_where_a_timed_path_stands_still_the_body_stands():
+    # said one walk, the legs stepped in place through the pause (feet lifting 9 cm)
+    from core.skeleton import JOINT_INDEX as J
+    path = {"points": [[0, 0], [0, -2], [0, -2.0001], [0, -4]], "times": [0, 2, 4, 6]}
+    (m,) = generate(Request(text="a person walks", seconds=6.0, trajectory=path))
+    feet = m.positions()[:, [J["left_foot"], J["right_foot"]], 2]
+    t = np.arange(m.num_frames) / m.fps
+    still = (t > 2.2) & (t < 3.8)
+    assert (feet[still] - feet.min(0)).max() < 0.03
+    assert (feet[t < 1.8] - feet.min(0)).max() > 0.05             # it walks before
+    assert [p["text"] for p in m.meta["periods"]] == ["a person walks", None]
+
+
+def test_a_pause_is_a_standing_copy_of_a_walking_period_only():
+    from core.generate import compose
+    (walk,) = compose.plan(Request(text="a person walks and waves").validated()[0])
+    wave = compose.plan(Request(text="a person waves").validated()[0])[0]
+    pos = np.r_[np.linspace(0, 2, 20), np.full(20, 2.0), np.linspace(2, 4, 20)]
+    pos = np.stack([0 * pos, -pos], -1)
+    periods, fp = compose.paused([walk], np.zeros(60, int), pos, 20.0)
+    assert len(periods) == 2 and set(fp[22:38]) == {1} and set(fp[:18]) == {0}
+    stand = periods[1]["parts"]
+    assert stand["left_leg"] == V.IDLE["left_leg"] and stand["right_arm"] == walk["parts"][
+        "right_arm"] and stand["left_arm"] == V.IDLE["left_arm"] and periods[1]["text"] is None
+    assert compose.paused([wave], np.zeros(60, int), pos, 20.0)[0] == [wave]

@@ -588,6 +588,51 @@ def _styled(phrase, style):
     return f"{article(adj[0])} person {phrase}".strip()
 
 
+# A path that stands still this long (ground speed under PAUSE_SPEED m/s: a timed path's
+# pause, or before its first time and after its last) stands the body still there: said one
+# walk, the legs stepped in place through it (feet lifting 9 cm, ankles at 1.1 m/s).
+PAUSE_SECONDS, PAUSE_SPEED = 0.5, 0.05
+
+
+def paused(periods, frame_period, positions, fps):
+    """The periods and frame periods of a path (the pelvis' ground positions per frame) with
+    the frames where it stands still for PAUSE_SECONDS or more, of a period whose legs walk or
+    run, told a standing copy of that period: legs, trajectory and a gait's arm swing idle,
+    no sentence (the text says the walk)."""
+    speed = np.linalg.norm(np.gradient(np.asarray(positions, np.float64), axis=0), axis=-1) * fps
+    still = speed < PAUSE_SPEED
+    out, frame_period, copies = list(periods), np.array(frame_period), {}
+    start = None
+    for f in range(len(still) + 1):
+        if f < len(still) and still[f]:
+            start = f if start is None else start
+            continue
+        if start is not None and f - start >= PAUSE_SECONDS * fps:
+            for g in range(start, f):
+                k = int(frame_period[g])
+                if not _walks(out[k]):
+                    continue
+                if k not in copies:
+                    copies[k] = len(out)
+                    out.append(_standing(out[k]))
+                frame_period[g] = copies[k]
+        start = None
+    return out, frame_period
+
+
+def _walks(period):
+    legs = _words(period["parts"].get("left_leg")) | _words(period["parts"].get("right_leg"))
+    return bool(legs & (WALK_WORDS | RUN_WORDS))
+
+
+def _standing(period):
+    parts = dict(period["parts"], **{k: V.IDLE[k] for k in LEGS})
+    for k in ARMS:
+        if parts[k] in GAIT_SWINGS:
+            parts[k] = V.IDLE[k]
+    return {"text": None, "parts": parts, "weight": period["weight"]}
+
+
 def frame_periods(periods, num_frames):
     """(num_frames,) period index of each frame, durations proportional to the weights."""
     w = np.array([p["weight"] for p in periods], dtype=np.float64)

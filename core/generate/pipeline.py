@@ -97,8 +97,12 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
         req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
         if len(periods) > 1:                 # the path says the distance
             periods = compose.unsaid_distances(periods)
-    vec, null = compose.encode_periods(periods, model.slots)
     frame_period = compose.frame_periods(periods, L)
+    if request.trajectory is not None and req.edit is None and init is None:   # the user's
+        # path stands still somewhere (an edit's parts outside it carry no text: left alone)
+        periods, frame_period = compose.paused(
+            periods, frame_period, sample_path(req.trajectory, L, fps_m)[0], fps_m)
+    vec, null = compose.encode_periods(periods, model.slots)
     t1 = time.perf_counter()
 
     turned = compose.path_turned(periods) if req.trajectory is not None and isinstance(
