@@ -1207,7 +1207,7 @@ def test_where_a_timed_path_stands_still_the_body_stands():
     still = (t > 2.2) & (t < 3.8)
     assert (feet[still] - feet.min(0)).max() < 0.03
     assert (feet[t < 1.8] - feet.min(0)).max() > 0.05             # it walks before
-    assert [p["text"] for p in m.meta["periods"]] == ["a person walks", None]
+    assert [p["text"] for p in m.meta["periods"]] == ["a person walks", "a person stands still"]
 
 
 def test_a_pause_is_a_standing_copy_of_a_walking_period_only():
@@ -1220,5 +1220,6 @@ def test_a_pause_is_a_standing_copy_of_a_walking_period_only():
     assert len(periods) == 2 and set(fp[22:38]) == {1} and set(fp[:18]) == {0}
     stand = periods[1]["parts"]
     assert stand["left_leg"] == V.IDLE["left_leg"] and stand["right_arm"] == walk["parts"][
-        "right_arm"] and stand["left_arm"] == V.IDLE["left_arm"] and periods[1]["text"] is None
+        "right_arm"] and stand["left_arm"] == V.IDLE["left_arm"]
+    assert periods[1]["text"] == "a person waves the right hand"
     assert compose.paused([wave], np.zeros(60, int), pos, 20.0)[0] == [wave]

@@ -594,11 +594,11 @@ def _styled(phrase, style):
 PAUSE_SECONDS, PAUSE_SPEED = 0.5, 0.05
 
 
-def paused(periods, frame_period, positions, fps):
+def paused(periods, frame_period, positions, fps, style=None):
     """The periods and frame periods of a path (the pelvis' ground positions per frame) with
     the frames where it stands still for PAUSE_SECONDS or more, of a period whose legs walk or
     run, told a standing copy of that period: legs, trajectory and a gait's arm swing idle,
-    no sentence (the text says the walk)."""
+    said as its parts' sentence (with no sentence, the right hand went up to the head)."""
     speed = np.linalg.norm(np.gradient(np.asarray(positions, np.float64), axis=0), axis=-1) * fps
     still = speed < PAUSE_SPEED
     out, frame_period, copies = list(periods), np.array(frame_period), {}
@@ -614,7 +614,7 @@ def paused(periods, frame_period, positions, fps):
                     continue
                 if k not in copies:
                     copies[k] = len(out)
-                    out.append(_standing(out[k]))
+                    out.append(_standing(out[k], style))
                 frame_period[g] = copies[k]
         start = None
     return out, frame_period
@@ -625,12 +625,13 @@ def _walks(period):
     return bool(legs & (WALK_WORDS | RUN_WORDS))
 
 
-def _standing(period):
+def _standing(period, style):
     parts = dict(period["parts"], **{k: V.IDLE[k] for k in LEGS})
     for k in ARMS:
         if parts[k] in GAIT_SWINGS:
             parts[k] = V.IDLE[k]
-    return {"text": None, "parts": parts, "weight": period["weight"]}
+    said = parts_sentence(parts, style) or f"{_styled('', style) or 'a person'} stands still"
+    return {"text": said, "parts": parts, "weight": period["weight"]}
 
 
 def frame_periods(periods, num_frames):

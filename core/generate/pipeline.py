@@ -101,7 +101,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
     if request.trajectory is not None and req.edit is None and init is None:   # the user's
         # path stands still somewhere (an edit's parts outside it carry no text: left alone)
         periods, frame_period = compose.paused(
-            periods, frame_period, sample_path(req.trajectory, L, fps_m)[0], fps_m)
+            periods, frame_period, sample_path(req.trajectory, L, fps_m)[0], fps_m,
+            compose.style_of(req))
     vec, null = compose.encode_periods(periods, model.slots)
     t1 = time.perf_counter()
 
