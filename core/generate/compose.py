@@ -378,7 +378,7 @@ def _straight_move(period):
     # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
     if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS):
         return None
-    gait = "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
+    gait = _gait(parts)
     metres = said_distance(parts.get("trajectory"))
     if ways[0] == "forward" and (metres is None or gait is None or text & RETURN_WORDS):
         return None
@@ -404,8 +404,7 @@ def path_turned(periods):
 def forward_gait(period):
     """The period's part texts with its walking or running legs said as the data's forward
     gait ("walks in a circle" -> "walks forward"), or None where its legs do neither."""
-    legs = _words(period["parts"].get("left_leg")) | _words(period["parts"].get("right_leg"))
-    gait = "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
+    gait = _gait(period["parts"])
     if gait is None:
         return None
     said = V.content_parts(gait)
@@ -610,7 +609,7 @@ def paused(periods, frame_period, positions, fps, style=None):
         if start is not None and f - start >= PAUSE_SECONDS * fps:
             for g in range(start, f):
                 k = int(frame_period[g])
-                if not _walks(out[k]):
+                if _gait(out[k]["parts"]) is None:
                     continue
                 if k not in copies:
                     copies[k] = len(out)
@@ -620,9 +619,10 @@ def paused(periods, frame_period, positions, fps, style=None):
     return out, frame_period
 
 
-def _walks(period):
-    legs = _words(period["parts"].get("left_leg")) | _words(period["parts"].get("right_leg"))
-    return bool(legs & (WALK_WORDS | RUN_WORDS))
+def _gait(parts):
+    """ "walk" or "run" where the legs' texts say one, else None."""
+    legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
+    return "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
 
 
 def _standing(period, style):

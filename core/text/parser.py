@@ -1020,9 +1020,7 @@ def decompose(text, style=None):
     its idle text (a front door that needs words says so: schema.require_text).
     """
     original = prompt_text(text)
-    norm = spelled(truncate(normalise(strip_control(text))))   # control characters first
-    toks = tokenise(norm)
-    found = find_style(toks)
+    norm, toks, found = _read(text)
     segs = _split(toks)
     for s in segs:
         _find_actions(s)
@@ -1042,22 +1040,23 @@ def decompose(text, style=None):
 
 
 def _read(text):
-    """The tokens of a text as the decomposer reads them, style words marked."""
-    toks = tokenise(spelled(truncate(normalise(strip_control(text)))))
-    find_style(toks)
-    return toks
+    """(the text as read, its tokens with style words marked, the style they name): control
+    characters out first, then normalised, cut, slips mended."""
+    norm = spelled(truncate(normalise(strip_control(text))))
+    toks = tokenise(norm)
+    return norm, toks, find_style(toks)
 
 
 def says_no_motion(text):
     """Whether a text says only who moves and how ("proud", "like a giant", "an old woman",
     "angrily"): no word beyond style words, who moves and punctuation."""
-    return not _content(_read(text))
+    return not _content(_read(text)[1])
 
 
 def says_only_a_way(text):
     """Whether a text is only a direction ("forward", "sideways left", "to the left"): no
     verb to move that way."""
-    words = [t.word for t in _read(text) if t.word not in ".,;!?"]
+    words = [t.word for t in _read(text)[1] if t.word not in ".,;!?"]
     lex, i = lexicon(), 0
     while i < len(words):
         n = match(lex.directions, words, i)[0] or match(lex.turns, words, i)[0]
