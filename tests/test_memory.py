@@ -80,8 +80,10 @@ def test_a_path_starts_from_a_gait_and_is_still_followed_exactly():
     assert got["avg_err_m"] < 1e-6 and got["facing_err_max_deg"] < 1e-3, got
     # a said distance is the path's to keep: the clip need not say it
     assert started("a person walks forward 6 metres", seconds=5.0) != [None]
-    # only forward gaits: a backward walk's clip along its path slid and read as no gait
-    assert started("a person walks backward", seconds=5.0) == [None]
+    # only forward gaits: a backward walk's clip along its path slid and read as no gait;
+    # a backward walk starts from a forward walk played backward (from noise, a leg held up)
+    (back,) = started("a person walks backward", seconds=5.0)
+    assert back["played_backward"] and "_walk_" in back["file"]
     # a path makes whatever it carries travel: a standing clip is no start for it
     assert started("a woman waves both hands", seconds=6.0) != [None]
     assert started("a woman waves both hands", seconds=6.0, trajectory=path) == [None]
@@ -447,3 +449,14 @@ def test_the_command_line_says_which_clip_it_started_from(tmp_path):
     assert "started from" not in run("a person walks sideways to the left")
     assert "started from" in run("a person raises the left hand", "--style", "any",
                                  "--seconds", "6")              # the last --seconds counts
+
+
+def test_a_backward_walk_from_a_forward_walk_played_backward_keeps_its_feet_down():
+    # from noise, seed 2 of 0-3 held a leg up (ankle 0.66 m) through most of the clip
+    from core.skeleton import JOINT_INDEX as J
+    for seed in range(4):
+        (m,) = generate(Request(text="a person walks backwards", seconds=6.0, seed=seed))
+        assert m.meta["memory"]["played_backward"], seed
+        ankles = m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2]
+        assert ankles.max() < 0.4, (seed, ankles.max())
+        assert m.root_translation[-1, 1] - m.root_translation[0, 1] > 4.0    # backward: +Y

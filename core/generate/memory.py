@@ -271,6 +271,15 @@ def _duration(m):
     return (m.num_frames - 1) / m.fps
 
 
+def played_backward(m):
+    """Motion `m` with its frames in reverse order: a forward walk played backward walks
+    backward, stepping as a backward walk steps (toe first)."""
+    out = Motion(m.fps, m.root_translation[::-1].copy(), m.rotations[::-1].copy(),
+                 m.offsets.copy(), dict(m.meta))
+    out.meta["memory"] = dict(m.meta.get("memory") or {}, played_backward=True)
+    return out
+
+
 def _forward(labels):
     return label_parts(labels)["trajectory"].startswith(FORWARD)
 

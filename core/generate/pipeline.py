@@ -172,12 +172,17 @@ def _memory_starts(req, periods, seeds, model, seconds):
         periods = compose.unsaid_distances(periods)
     style, along = compose.style_of(req), req.trajectory is not None
     starts = bank.starts(periods[0]["parts"], style, seeds, seconds, said, forward=along)
-    if starts is None and along and not compose.path_turned(periods):
+    turned = compose.path_turned(periods)
+    forward = compose.forward_gait(periods[0]) if starts is None and along else None
+    if forward is not None and not turned:
         # the path says where a gait goes ("walks in a circle" along a circle): from noise,
         # its legs rose to the knee (0.6 m ankles) in 6 of 6; the data's forward gait's take
-        forward = compose.forward_gait(periods[0])
-        if forward is not None:
-            starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
+        starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
+    elif forward is not None and turned == compose.WAY_FACING["backward"]:
+        # a backward walk: a forward walk's take played backward (from noise, a leg held up
+        # in 2 of 8 seeds; from the data's few backward takes, slide 8.1 cm/s)
+        starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
+        starts = starts and [memory.played_backward(m) for m in starts]
     return starts
 
 
