@@ -749,8 +749,9 @@ def test_typing_slips_are_mended_and_real_words_are_not():
     d = decompose("wlaks forwrad slowly")
     assert d["parts"]["left_leg"] == "walks forward slowly" and d["text"] == "wlaks forwrad slowly"
     assert spelled("He hadn't Wlaked foward") == "He hadn't Walked forward"
-    for word in ("tried", "talked", "having", "height", "mops", "hoops", "juggles", "form"):
-        assert correction(word) is None, word
+    for word in ("tried", "talked", "having", "height", "mops", "hoops", "juggles", "form",
+                 "hunches", "pats", "swipes", "mopping", "wobbling", "looped", "squatted"):
+        assert correction(word) is None, word       # words, if not the encoder's whole words
     assert correction("rihgt") == "right" and correction("sidways") == "sideways"
 
 

@@ -529,7 +529,8 @@ def parts_sentence(parts, style=None):
     idle texts instead, a walk with one arm waving stood still: held-out part-only requests,
     BENCHMARKS.md)."""
     # a phrase's own full stop would end the sentence there (a second period)
-    moving = {k: t.rstrip(" .!;,") for k, t in parts.items() if t and t != V.IDLE[k]}
+    moving = {k: t.rstrip(" .!;,") for k, t in parts.items()
+              if t and t != V.IDLE[k] and re.search(r"[^\W\d_]", t)}    # "-" says nothing
     if "left_leg" in moving or "right_leg" in moving:
         way = _way(moving.pop("trajectory", None))  # the legs' phrase says where it goes,
         for k in ("left_leg", "right_leg"):         # or the trajectory's way where it names
@@ -598,8 +599,8 @@ def paused(periods, frame_period, positions, fps, style=None):
     the frames where it stands still for PAUSE_SECONDS or more, of a period whose legs walk or
     run, told a standing copy of that period: legs, trajectory and a gait's arm swing idle,
     said as its parts' sentence (with no sentence, the right hand went up to the head)."""
-    speed = np.linalg.norm(np.gradient(np.asarray(positions, np.float64), axis=0), axis=-1) * fps
-    still = speed < PAUSE_SPEED
+    step = np.linalg.norm(np.diff(np.asarray(positions, np.float64), axis=0), axis=-1) * fps
+    still = np.r_[step, step[-1:]] < PAUSE_SPEED    # a frame is still if it stays till the next
     out, frame_period, copies = list(periods), np.array(frame_period), {}
     start = None
     for f in range(len(still) + 1):

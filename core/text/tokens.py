@@ -23,7 +23,7 @@ def phrase_table(phrases):
     return {tuple(p.split()): v for p, v in phrases.items()}
 
 
-def _lemma_forms(word):
+def base_forms(word):
     """Candidate base forms of an inflected word (waves, waving, waved, running, ran)."""
     out = [V.IRREGULAR_VERBS[word]] if word in V.IRREGULAR_VERBS else []
     for suffix, repl in (("ies", "y"), ("es", ""), ("s", ""), ("ing", ""), ("ing", "e"),
@@ -63,7 +63,7 @@ class Lexicon:
         self.subjects = phrase_table(V.STYLE_SUBJECTS)
 
     def lemma(self, word):
-        for form in _lemma_forms(word):
+        for form in base_forms(word):
             if form in self.verb_words:
                 return form
         return word
@@ -100,6 +100,7 @@ def normalise(text):
     text = re.sub(r"[\u2018\u2019\u02bc`´]", "'", text)
     text = re.sub(r"[\u2010-\u2015]", "-", text)
     text = re.sub(r"n't\b", " not", text)
+    text = re.sub(r"\bw/(?:o|out)\b", "without ", text)    # "w/o", "w/out"
     text = re.sub(r"\bw/(?=\s|[a-z])", "with ", text)     # "walking w/ pride"
     text = re.sub(r"'(s|re|ll|d|ve|m)\b", "", text)
     text = "".join(c if c.isalnum() or c in " .,;!?'-°" else " " for c in text)
