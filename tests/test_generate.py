@@ -1167,7 +1167,8 @@ def test_the_network_reads_a_text_with_its_slips_mended():
     ("proud", {"trajectory": "walk", "left_arm": "natural swing"}, "walks forward", "proud"),
     ("like a giant", {"trajectory": "sprint"}, "sprints forward", "giant"),
     ("", {"trajectory": "sideways left"}, "walks sideways", None),
-    ("", {"trajectory": "forward", "right_arm": "arm up"}, "walks forward", None)])
+    ("", {"trajectory": "forward", "right_arm": "arm up"}, "walks forward", None),
+    ("forward", {"right_arm": "waves"}, "walks forward", None)])      # the text is the way
 def test_part_texts_beside_a_style_or_a_bare_way_move_as_said(text, parts, legs, style):
     # "proud" alone stood every part still, and "forward" alone moved nothing
     from core.generate import compose

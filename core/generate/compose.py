@@ -39,14 +39,15 @@ def _plan(request):
     from ..text.decompose import decompose
     # both sides told one action are said as the data says it, beside a text too ("a person
     # walks forward" with both arms told "raises the ... hand": idle 3 of 3, BENCHMARKS.md)
-    given = both_sides(with_sides(_with_verbs(request.parts)))
+    given = _given(request)
     said = _said_style(request)
     typed = typed_text(request)
     text = typed or parts_sentence(given, said)
     if request.text and not typed:      # "proud" beside part texts: the style of theirs
         said = said or style_of(request)
         text = parts_sentence(given, said)
-        if text and not says_no_motion(request.text):     # "grumpy": the network hears it
+        if text and not (says_no_motion(request.text) or "trajectory" not in request.parts
+                         and says_only_a_way(request.text)):   # "grumpy": the network hears it
             text = f"{text}, {request.text.strip(' .,;!?')}"
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
@@ -154,6 +155,20 @@ def _unknown(periods):
         periods[0]["parts"]["left_leg"] not in V.IDLE.values()
 
 
+def _given(request):
+    """The request's part texts as they are said to the decomposer and the network."""
+    return both_sides(with_sides(_with_verbs(_way_said(request))))
+
+
+def _way_said(request):
+    """The request's part texts, with a text that is only a way beside them ("forward")
+    given to the trajectory where none is: the legs stood under "a person waves ..., forward"."""
+    parts = dict(request.parts)
+    if parts and "trajectory" not in parts and request.text and says_only_a_way(request.text):
+        parts["trajectory"] = request.text.strip()
+    return parts
+
+
 def _with_verbs(parts):
     """A trajectory text that is only a way ("forward", "sideways left", "to the left") said
     as a move that way ("moves forward"): a part-text sentence "a person forward" moved
@@ -245,7 +260,7 @@ def later_arms(request):
     if typed_text(request) or request.edit is not None or request.keyframes is not None \
             or request.loop:
         return []
-    given = both_sides(with_sides(_with_verbs(request.parts)))
+    given = _given(request)
     moving = {k for k, t in given.items() if not _idle(k, t)}
     arms = [k for k in ARMS if k in given]
     if len(arms) == 2 and set(arms) <= moving and len({_arm_action(given[k]) for k in arms}) == 2:
