@@ -115,8 +115,9 @@ def sample_path(traj, num_frames, fps, turned=0.0):
     Without times the polyline is walked at constant speed by arc length, first point at the
     first frame, last point at the last. With times the positions are interpolated linearly
     in time and held before the first and after the last time (times beyond the motion's end
-    are never reached; one within its last frame's 1/fps, on that frame). Headings are unwrapped (no 2-pi jumps between frames); facing "path"
-    turns through a corner of the polyline over TURN_SECONDS."""
+    are never reached; one within its last frame's 1/fps, on that frame). Headings are
+    unwrapped (no 2-pi jumps between frames); facing "path" turns through a corner of the
+    polyline over TURN_SECONDS."""
     t = parse_trajectory(traj)                  # idempotent: parsed dicts pass as they are
     num_frames = int(num_frames)
     fps = float(fps)

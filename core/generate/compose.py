@@ -42,13 +42,12 @@ def _plan(request):
     given = _given(request)
     said = _said_style(request)
     typed = typed_text(request)
-    text = typed or parts_sentence(given, said)
     if request.text and not typed:      # "proud" beside part texts: the style of theirs
         said = said or style_of(request)
-        text = parts_sentence(given, said)
-        if text and not (says_no_motion(request.text) or "trajectory" not in request.parts
-                         and says_only_a_way(request.text)):   # "grumpy": the network hears it
-            text = f"{text}, {request.text.strip(' .,;!?')}"
+    text = typed or parts_sentence(given, said)
+    if text and request.text and not typed and not (says_no_motion(request.text) or (
+            "trajectory" not in request.parts and says_only_a_way(request.text))):
+        text = f"{text}, {request.text.strip(' .,;!?')}"        # "grumpy": the network hears it
     if not text:                                    # only idle parts given
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]

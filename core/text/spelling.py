@@ -4,9 +4,9 @@ Only a word that is not a word is mended: not the vocabulary's in any of its for
 neither a whole word of the text encoder's word-piece vocabulary nor an inflection of one
 ("hunches", "pats" and "swipes" are words, though the list has only "hunch", "pat", "swipe").
 It is mended only to the one vocabulary word a slip away: two letters swapped (any word of
-four letters or more), or a letter dropped or added (six or more). A word with no
-such neighbour, or with two, is left as typed, and without the encoder's files nothing is
-mended: the decomposer then reads it as it always has.
+four letters or more), or a letter dropped or added (six or more). A word with no such
+neighbour, or with two, is left as typed, and without the encoder's files nothing is mended:
+the decomposer then reads it as it always has.
 """
 import json
 import re
@@ -59,7 +59,6 @@ _LETTERS = "abcdefghijklmnopqrstuvwxyz"
 def _dropped_or_added(word):
     cuts = [(word[:i], word[i:]) for i in range(len(word) + 1)]
     return {a + b[1:] for a, b in cuts if b} | {a + c + b for a, b in cuts for c in _LETTERS}
-
 
 
 @lru_cache(maxsize=1)

@@ -466,7 +466,8 @@ MANNER = ("slightly", "a little", "a bit", "quickly", "fast", "slowly", "rapidly
 # that way's walk (parser).
 FORWARD_ONLY_GAITS = ("run", "dash")
 # Gait verbs that say their way: "retreats" backs away, "strafes" and "sidesteps" go sideways.
-VERB_DIRECTIONS = {"retreat": "backward", "backpedal": "backward", "sidestep": "sideways", "side step": "sideways",
+VERB_DIRECTIONS = {"retreat": "backward", "backpedal": "backward", "sidestep": "sideways",
+                   "side step": "sideways",
                    "strafe": "sideways"}
 
 # Body nouns -> role (the limb an action applies to).
