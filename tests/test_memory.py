@@ -375,13 +375,14 @@ def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
                                                            real_run(self, feeds))[1])
     (m,) = generate(Request(text="a person walks forward", seconds=2.0))
     assert m.meta["memory"] is not None
-    # the preset's 20 steps from the clip's noise level down, all guided (from noise the first
-    # runs alone: [1] + [2] * 19), then the clip's render (memory.RENDER_STEPS)
-    assert rows == [2] * (20 + memory.RENDER_STEPS)
+    # the preset's 20 steps x the clip's noise level (0.6): 12 from t = 599 down, guided down to
+    # sampler.GUIDANCE_FLOOR (599 ... 327; from noise the first runs alone), then the clip's
+    # render (memory.RENDER_STEPS, at t = 49 and 0: below the floor)
+    assert rows == [2] * 6 + [1] * 6 + [1] * memory.RENDER_STEPS
     monkeypatch.setattr(pipeline, "_memory_starts", lambda *a: None)
     rows.clear()
     generate(Request(text="a person walks forward", seconds=2.0))
-    assert rows == [1] + [2] * 19
+    assert rows == [1] + [2] * 13 + [1] * 6
 
 
 def test_a_start_from_the_bank_gets_back_what_the_network_renders_away(monkeypatch):

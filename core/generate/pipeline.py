@@ -23,7 +23,7 @@ from ..motion import Motion, resample
 from ..trajectory import parse_trajectory, sample_path
 from . import compose, memory, postprocess as P
 from . import representation as R
-from .request import Request
+from .request import PRESETS, Request
 from .sampler import Cancelled, get_model
 
 OVERLAP_SECONDS = 2.0
@@ -57,6 +57,12 @@ EDIT_DRAFT_STRENGTH = 0.25
 # came out of phase with the legs.
 EDIT_KEEP_PARTS = ("head", "left_arm", "right_arm")
 EDIT_SEAM_SECONDS = 0.5
+# A start from a motion at noise level s (a bank take, an edit's draft, SDEdit) walks the
+# schedule in the step sizes of a run from pure noise: the request's steps x s of them, and at
+# least the draft preset's (an edit's seam from its draft in 1 step, 4 x 0.25: 2.27x the base's
+# acceleration, against 1.95x in 4). Bank starts take 12 steps of the quality preset's 20, not
+# 20 (make bench, one-row runs: FID 54.16 -> 53.63, recognition as before).
+MIN_START_STEPS = PRESETS["draft"]["steps"]
 # An arm lowered from a raise into a walk's or run's swing while the other arm swings: the
 # network makes the lowering over this long, and the swing after it is the other arm's,
 # mirrored, half a swing earlier (postprocess.mirrored_swing). Made by the network around the
@@ -193,9 +199,8 @@ def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_ini
     DETAIL_SIGMA seconds, which the sample lacks (a wave's swing, which the network halves;
     below DETAIL_SMOOTH, the bank's 10 fps storage steps). Zero on the ground position (the
     feet set it), the contacts and whatever is known (a path's)."""
-    rendered = _sample_windows(model, dataclasses.replace(req, steps=memory.RENDER_STEPS),
-                               known, mask, vec, null, frame_period, seeds, None, x_init,
-                               memory.RENDER_STRENGTH)
+    rendered = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, None,
+                               x_init, memory.RENDER_STRENGTH, steps=memory.RENDER_STEPS)
     ch = np.r_[R.ROOT.start + 2:R.CONTACTS.start]
     out = np.zeros_like(x_init)
     for k in range(len(out)):
@@ -375,9 +380,13 @@ def _constraints(req, L, n_out, fps_m, fps_out, turned=0.0):
 
 
 def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                    x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0):
+                    x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0, steps=None):
     """(K, L, F) features in the constraints' ground frame, window by window; x_init (K, L,
-    F): where to start from (SDEdit at `strength`); progress is reported over `span`."""
+    F): where to start from (SDEdit at `strength`); progress is reported over `span`; steps:
+    the sampler's (start_steps of the request's when None)."""
+    if x_init is None:
+        strength = 1.0
+    steps = steps or start_steps(req.steps, strength)
     L, W = known.shape[-2], model.window
     overlap = int(round(OVERLAP_SECONDS * model.fps))
     starts = [0]
@@ -422,9 +431,9 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         init = None
         if x_init is not None:
             init = np.stack([R.reframe(x_init[k, a:b], o, y) for k, (o, y) in enumerate(frames)])
-        xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=req.steps,
+        xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=steps,
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
-                          strength=strength if init is not None else 1.0,
+                          strength=strength,
                           progress=progress, progress_span=wspan, unguided=unguided)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
@@ -445,6 +454,11 @@ def _loop_tie(kn, mk):
         mk[:, dst, ch] = True
     free = LOOP_CHANNELS[~first & ~last]
     return (0, kn.shape[1] - 1, free) if len(free) else None
+
+
+def start_steps(steps, strength):
+    """Sampler steps for a run from noise level `strength` (MIN_START_STEPS)."""
+    return min(steps, max(MIN_START_STEPS, int(steps * strength + 0.5)))
 
 
 def _unguided(req):
