@@ -285,8 +285,8 @@ CASES = [
     # new phrasings: style from hyphenated words, subjects and gait verbs (SYNONYM_STYLE);
     # unknown verbs with a path walk; carry/push/pull + path walk; "holds it up while ..."
     ("A self-assured woman struts across the room", "proud",
-     [{"ll": "walks across the room", "rl": "walks across the room",
-      "tr": "moves across the room"}]),
+     [{"ll": "walks forward", "rl": "walks forward",     # a place it cannot see: forward
+      "tr": "moves forward"}]),
     ("a child hops on one leg three times", "childish",
      [{"rl": "hops on the right leg three times", "ll": "lifted", "tr": "hops", "la": "balance",
       "ra": "balance", "w": 3.0}]),
@@ -343,19 +343,31 @@ CASES = [
     ("An elderly woman shuffles slowly to the kitchen", "elderly",
      [{"ll": "walks", "rl": "walks", "tr": "moves"}]),
     ("the kid skipped happily across the yard", "happy",
-     [{"ll": "jumps", "rl": "jumps", "tr": "across the yard", "la": "swings up",
+     [{"ll": "jumps", "rl": "jumps", "tr": "forward", "la": "swings up",
       "ra": "swings up"}]),
     ("a man staggers back three steps", "tired",
      [{"ll": "walks backward three steps", "rl": "walks backward three steps", "tr": "backward",
       "w": 1.5}]),
     ("THE OLD MAN HOBBLES TO THE DOOR", "elderly",
-     [{"ll": "walks to the door", "rl": "walks to the door", "tr": "to the door"}]),
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
     ("a teenager sprints 20 m, then stops", "youthful",
      [{"ll": "sprints forward 20 metres", "rl": "sprints forward 20 metres", "tr": "forward",
       "la": "pumps", "ra": "pumps", "w": 2.0},
      {}]),
     ("He stomps angrily toward the door", "angry",
-     [{"ll": "walks toward the door", "rl": "walks toward the door", "tr": "toward the door"}]),
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
+    ("the punk walks down the street", "chimpira",        # a place: walked backward before
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"}]),
+    ("he walks backward toward the wall", None,           # the way said before the place
+     [{"ll": "walks backward", "rl": "walks backward", "tr": "moves backward"}]),
+    ("circle to the left while walking", None,
+     [{"ll": "turning left", "rl": "turning left", "tr": "turning left"}]),
+    ("a big heavy man runs forward", "giant",
+     [{"ll": "runs forward", "rl": "runs forward", "tr": "forward", "la": "swings",
+       "ra": "swings"}]),
+    ("sprinting, right arm held up high", None,
+     [{"ra": "holds the right hand raised high", "la": "pumps", "ll": "sprints",
+       "rl": "sprints", "tr": "forward"}]),
     ("a woman pushes a cart forward for 4 metres", None,
      [{"ll": "walks forward 4 metres", "rl": "walks forward 4 metres", "tr": "forward",
       "la": ("pushes", "!swing"), "ra": ("pushes", "!swing"), "t": "leans forward", "w": 1.54}]),
@@ -371,8 +383,7 @@ CASES = [
     ("a tired man drags himself forward", "tired",
      [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
     ("the figure swaggers across the street", "chimpira",
-     [{"ll": "walks across the street", "rl": "walks across the street",
-      "tr": "across the street"}]),
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward"}]),
     ("a woman marches forward ten steps 🚶", None,
      [{"ll": "walks forward ten steps", "rl": "walks forward ten steps", "tr": "forward",
       "w": 5.0}]),
@@ -412,15 +423,14 @@ CASES = [
      [{"ll": "walks forward", "rl": "walks forward", "tr": "forward",
        "ra": "waves the right hand", "la": "swing"}]),
     ("he heads towards the exit", None,
-     [{"ll": "walks towards the exit", "rl": "walks towards the exit",
-       "tr": "moves towards the exit"}]),
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"}]),
     ("she backs away slowly", None,
      [{"ll": "walks backward slowly", "rl": "walks backward slowly", "tr": "backward"}]),
     ("carrying a tray, the waiter walks to the left", None,
      [{"ll": "walks to the left", "rl": "walks to the left", "tr": "to the left",
        "la": "holds something in front", "ra": "holds something in front"}]),
     ("a man carries a box to the table and puts it down", None,
-     [{"ll": "walks to the table", "rl": "walks to the table", "tr": "to the table",
+     [{"ll": "walks forward", "rl": "walks forward", "tr": "forward",
        "la": "holds something in front", "ra": "holds something in front"},
       {"la": "lowers both hands", "ra": "lowers both hands", "w": 0.5}]),
     ("the zombie lurches forward, arms stretched out", None,
@@ -594,7 +604,7 @@ def test_unknown_verbs_walk_only_with_a_path():
         assert "walks" not in legs, text
     assert decompose("he is not shambling forward")["parts"]["left_leg"] == V.IDLE["left_leg"]
     d = decompose("Shambling across the hall, the zombie groans")
-    assert d["parts"]["left_leg"] == "walks across the hall"
+    assert d["parts"]["left_leg"] == "walks forward"        # the hall: a place it cannot see
 
 
 def test_very_long_input_is_truncated_at_a_boundary():

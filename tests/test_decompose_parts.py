@@ -83,7 +83,7 @@ CASES = [
      [{"active": ["legs", "tr"], "has": {"ll": ["runs"]}},
       {"active": ["t"], "idle": ["legs", "tr"], "has": {"t": ["bows"]}}]),
     ("a woman approaches the stage and raises both hands",
-     [{"active": ["legs", "tr"], "has": {"tr": ["stage"]}},
+     [{"active": ["legs", "tr"], "has": {"tr": ["forward"]}},
       {"active": ["arms"], "idle": ["legs", "tr"], "has": {"la": ["raises both hands"]}}]),
     ("he comes over to me and nods",
      [{"active": ["legs", "tr"]},

@@ -1180,6 +1180,30 @@ def test_part_texts_beside_a_style_or_a_bare_way_move_as_said(text, parts, legs,
     assert p["parts"]["left_leg"] == legs and compose.style_of(req) == style
 
 
+@pytest.mark.parametrize("parts,said", [
+    ({"left_arm": "up", "right_arm": "up", "trajectory": "sprint ahead"},
+     {"left_arm": "raises both hands", "right_arm": "raises both hands"}),   # they pumped
+    ({"right_arm": "raised up high"}, {"right_arm": "raises the right hand",
+                                       "left_arm": V.IDLE["left_arm"]}),
+    # the other arm of "a person stretched out" stretched too
+    ({"left_arm": "stretched out"}, {"left_arm": "holds the left arm stretched out in front",
+                                     "right_arm": V.IDLE["right_arm"]})])
+def test_an_arm_text_that_is_only_a_held_state_is_that_arms(parts, said):
+    from core.generate import compose
+    (p,) = compose.plan(Request(parts=parts).validated()[0])
+    assert {k: p["parts"][k] for k in said} == said
+
+
+def test_a_walk_to_a_place_walks_forward_from_a_walk_take():
+    # "toward the door" is a place the body cannot see: said as the place, the legs' text
+    # matched no take and the network stood (4 of 4); "down the street" walked backward
+    for text in ("a person walks toward the door", "the punk walks down the street"):
+        (m,) = generate(Request(text=text, seconds=3.0))
+        assert m.meta["memory"] is not None, text
+        travel = m.positions()[-1, 0] - m.positions()[0, 0]
+        assert travel[1] < -2.0 and abs(travel[0]) < 1.0, (text, travel)    # forward is -y
+
+
 def test_a_way_given_to_the_trajectory_is_said_with_the_legs_gait():
     from core.generate import compose
     walk = {"left_leg": "walk", "right_leg": "walk"}

@@ -368,6 +368,33 @@ def test_the_bench_ablation_never_starts_from_the_bank():
                           adapters.diffusion(sideways).rotations)
 
 
+def _wrists_over_pelvis(m):
+    from core.skeleton import JOINT_INDEX as J
+    p = m.positions()
+    return max(float((p[:, J[w], 2] - p[:, J["pelvis"], 2]).max())
+               for w in ("left_wrist", "right_wrist"))
+
+
+@pytest.mark.parametrize("text,style", [("idle standing pose, arms relaxed at the sides", "normal"),
+                                        ("an old man stands still", "elderly")])
+def test_a_body_told_to_stand_starts_from_a_held_standing_pose(text, style, monkeypatch):
+    # the data has no idle stand: from noise an arm rose to the head (1.0 m over the pelvis
+    # in 4 of 4 seeds for the first text)
+    for seed in range(3):
+        (m,) = generate(Request(text=text, seconds=3.0, seed=seed))
+        assert m.meta["memory"]["held"] and m.meta["memory"]["style"] == style
+        assert _wrists_over_pelvis(m) < 0.0, (text, seed)
+    monkeypatch.setattr(memory.Memory, "held", lambda *a: None)      # the test can fail
+    assert max(_wrists_over_pelvis(generate(Request(text=text, seconds=3.0, seed=s))[0])
+               for s in range(3)) > 0.5 or style != "normal"
+
+
+def test_a_standing_head_action_is_an_edit_of_the_held_stand():
+    (m,) = generate(Request(text="a person stands and looks up", seconds=3.0))
+    assert m.meta["head_later"] and m.meta["parts"]["head"] == "looks up"
+    assert _wrists_over_pelvis(m) < 0.0           # from noise both arms rose, 4 of 4
+
+
 def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
     rows = []
     real_run = Model.run

@@ -171,11 +171,20 @@ def _way_said(request):
 def _with_verbs(parts):
     """A trajectory text that is only a way ("forward", "sideways left", "to the left") said
     as a move that way ("moves forward"): a part-text sentence "a person forward" moved
-    nothing."""
+    nothing; an arm text that is only a held state as that arm's ("up", "raised high": a
+    raise; "stretched out"): the arms of "a person up and sprint ahead" pumped, and the other
+    arm of "a person stretched out" stretched too."""
     out = dict(parts)
     text = out.get("trajectory")
     if text and says_only_a_way(text):
         out["trajectory"] = f"moves {text.strip()}"
+    for arm in ("left_arm", "right_arm"):
+        words = _words(out.get(arm) or "")
+        states = {V.STATE_WORDS[w] for w in words if w in V.STATE_WORDS} - {"cross_arms"}
+        if len(states) == 1 and words <= set(V.STATE_WORDS) | STATE_FILLERS:
+            state = states.pop()
+            out[arm] = "raises the hand" if state == "hold_raised" else V.action_parts(
+                state, side=arm.split("_")[0])[0][arm]
     return out
 
 
@@ -415,6 +424,19 @@ def path_turned(periods):
     return WAY_FACING.get(ways.pop(), 0.0) if len(ways) == 1 else 0.0
 
 
+def stands_idle(period):
+    """Whether a period's body does nothing but stand: every part idle but the head."""
+    return all(period["parts"][k] == V.IDLE[k] for k in PARTS if k != "head")
+
+
+def head_alone(request, periods):
+    """Whether a free request (no path, edit, keyframes or loop) of one standing period acts
+    with its head alone (pipeline._head_later)."""
+    return (len(periods) == 1 and stands_idle(periods[0]) and periods[0]["parts"]["head"]
+            not in (None, V.IDLE["head"]) and request.trajectory is None and request.edit is None
+            and request.keyframes is None and not request.loop)
+
+
 def forward_gait(period):
     """The period's part texts with its walking or running legs said as the data's forward
     gait ("walks in a circle" -> "walks forward"), or None where its legs do neither."""
@@ -517,6 +539,9 @@ SENTENCE_ORDER = ("left_leg", "right_leg", "torso", "head", "left_arm", "right_a
 
 
 # The words that say which way a body goes (a leg text with one already says its way).
+# the words around an arm's held state in a part text ("held up high", "stretched out wide")
+STATE_FILLERS = set(V.HELD_WORDS) | set(V.STATE_EXTENSIONS) | {
+    "high", "straight", "in", "the", "air", "above", "head", "to", "side", "sides"}
 WAY_WORDS = {w for phrase in list(V.DIRECTIONS) + list(V.TURNS) for w in phrase.split()
              if w not in ("to", "the", "his", "her", "in", "of")} | {"turning", "turns"}
 

@@ -23,6 +23,10 @@ than the request is slowed to last it (at most SLOWEST). The take nearest the re
 comes first: a take's length goes with its tempo (a long raise is a slow one), and the bank
 keeps a short, a typical and a long take of each kind.
 
+A standing body told to do nothing with its arms, legs and torso has no kind in the data
+(every standing clip gestures): from noise its arm rose to the head in about half the seeds.
+It starts from a standing take's first pose, held (Memory.held).
+
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
 """
@@ -38,7 +42,7 @@ from .. import quat as Q
 from ..dataset import mirror_labels
 from ..errors import MotionError
 from ..motion import Motion
-from ..skeleton import NUM_JOINTS, PARTS
+from ..skeleton import JOINT_INDEX, NUM_JOINTS, PARTS
 from ..text.captions import canonical_style, label_parts, style_of_label
 from ..text.schema import asks_any_style, style_name
 from ..text import vocabulary as V
@@ -191,6 +195,30 @@ class Memory(Index):
             out.append(m)
         return out
 
+    def held(self, style, seeds, seconds, text=""):
+        """One Motion per seed, `seconds` long, that holds the first pose of a standing take of
+        `style` (as `starts`: None normal, V.ANY_STYLE any), its arms hanging; normal where the
+        bank has no such take of that style. The request's `text` and the seed pick the take,
+        as in `starts`."""
+        def hanging(style):
+            return [i for i, (lb, m) in enumerate(self.clips) if not _travels(lb) and (
+                asks_any_style(style) or canonical_style(lb) == canonical_style(
+                    style_name(style))) and _hangs(m)]
+        pool = hanging(style) or hanging(None)
+        if not pool:
+            return None
+        order = np.random.default_rng(zlib.crc32(text.encode("utf-8"))).permutation(pool)
+        out = []
+        for seed in seeds:
+            lb, m = self.clips[order[seed % len(order)]]
+            n = int(np.ceil(seconds * m.fps - 1e-9)) + 1
+            out.append(Motion(m.fps, np.repeat(m.root_translation[:1], n, 0),
+                              np.repeat(m.rotations[:1], n, 0), m.offsets.copy(),
+                              {"memory": {"file": lb["file"], "mirrored": lb["mirrored"],
+                                          "style": style_of_label(lb["style"]),
+                                          "held": True}}))
+        return out
+
     def _nearest(self, clips, seconds):
         """The clips by how far their length is from `seconds`, nearest first (looped gaits
         and ties in the order given), each take before any take's mirror: a take's length
@@ -265,6 +293,13 @@ def _unpack(z):
         lb = {k: lb[k] for k in LABELS} | {"mirrored": False}
         clips += [(lb, m), (mirror_labels(lb), m.mirrored())]
     return clips
+
+
+def _hangs(m):
+    """Whether both wrists are below the pelvis in the clip's first pose."""
+    p = m.slice(0, 1).positions()[0]
+    return bool(np.all(p[[JOINT_INDEX["left_wrist"], JOINT_INDEX["right_wrist"]], 2]
+                       < p[JOINT_INDEX["pelvis"], 2]))
 
 
 def _duration(m):

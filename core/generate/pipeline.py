@@ -20,6 +20,7 @@ import numpy as np
 from .. import quat as Q
 from ..footpin import contact_runs
 from ..motion import Motion, resample
+from ..text.vocabulary import IDLE
 from ..trajectory import parse_trajectory, sample_path
 from . import compose, memory, postprocess as P
 from . import representation as R
@@ -98,6 +99,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
     lower = compose.raising_arms(req, periods) if init is None and not _once else {}
     if lower:
         return _raise_once(req, lower, periods, progress, model)
+    if init is None and compose.head_alone(req, periods):
+        return _head_later(req, periods[0]["parts"]["head"], progress, model)
     implied = compose.implied_path(req, periods) if init is None else None
     if implied is not None:
         req = dataclasses.replace(req, trajectory=parse_trajectory(implied, source="implied"))
@@ -189,6 +192,10 @@ def _memory_starts(req, periods, seeds, model, seconds):
         # in 2 of 8 seeds; from the data's few backward takes, slide 8.1 cm/s)
         starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
         starts = starts and [memory.played_backward(m) for m in starts]
+    elif starts is None and not along and compose.stands_idle(periods[0]):
+        # nothing to do: from noise an arm rose to the head in 2 of 4 seeds ("a person stands
+        # still"), in 4 of 4 for "idle standing pose, arms relaxed at the sides"
+        starts = bank.held(style, seeds, seconds, said)
     return starts
 
 
@@ -274,6 +281,22 @@ def _arms_later(req, later, progress, model):
         m.meta = dict(base.meta, parts=said(base.meta["parts"]), arms_later=later,
                       periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
                       timing=m.meta["timing"])
+        out.append(m)
+    return out
+
+
+def _head_later(req, head, progress, model):
+    """A standing request whose head alone acts ("stands and looks up"): the body first, its
+    head idle (a held stand: memory.Memory.held), then the head's text as a regional edit of
+    every frame. From noise both arms rose in 4 of 4; from the held stand with the head's text
+    the head kept still."""
+    first = dataclasses.replace(req, parts=dict(req.parts, head=IDLE["head"]))
+    out = []
+    for base, m, _ in _second_pass(req, generate(first, _scaled(progress, 0.0, 0.5), model),
+                                   {"head": head}, 0.0, "head", progress, model):
+        m.meta = dict(base.meta, parts=dict(base.meta["parts"], head=head), head_later=True,
+                      periods=[dict(p, parts=dict(p["parts"], head=head))
+                               for p in base.meta["periods"]], timing=m.meta["timing"])
         out.append(m)
     return out
 

@@ -12,8 +12,9 @@ segments into periods: "while" always joins, "and" joins unless two segments dri
 part, a comma joins a following "-ing" clause. Parts no action drives get their idle text;
 "without moving his arms" forces the arms idle.
 
-Paths and guesses: a path phrase ("across the room", "toward the door", vocabulary PATHS) is a
-locomotion's direction text. A clause whose verb is unknown but which says where the body goes
+Paths and guesses: a path phrase ("across the room", "toward the door", vocabulary PATHS) makes
+a locomotion travel forward, or the way said before it ("backs toward the wall"): the place is
+not seen. A clause whose verb is unknown but which says where the body goes
 (a direction, a path, "5 metres", "ten steps") walks that way ("a zombie shambles forward",
 "moonwalks backwards 5 meters"); the verb must look like one (-s/-ed/-ing, first word, after a
 pronoun), so "rolls the ball forward" stays unknown. Object verbs (vocabulary HAULS: carry,
@@ -62,7 +63,7 @@ class _Action:
         self.said_back = False  # its direction is the word "back" ("walks back": maybe a return)
         self.verb = ""  # the surface verb (lemmas): "strut", "drag himself"; the unknown word
         self.guessed = False  # an unknown verb read as walking because of its path
-        self.path = False  # the direction has a path phrase ("across the room")
+        self.path = None  # the path phrase its direction ends with ("across the room")
         self.arrives = False  # the path ends at a goal ("walks up to the table", "approaches")
         self.parts, self.text = (), ""  # a "free" action: the parts its words name, its words
 
@@ -240,8 +241,10 @@ def _find_actions(seg):
         if w in V.OWNER_WORDS or w in V.SIDE_WORDS or lex.nouns.get((w,)):
             continue
         # only "[his] [left] arm(s) <state>" ("hands on hips", "arms out to the sides")
+        held = w in V.HELD_WORDS and j + 1 < len(words)      # "right arm held up high"
         if j and _nouns_in(toks, range(j)) and (
                 w in V.STATE_WORDS or w in V.STILL_WORDS
+                or held and (words[j + 1] in V.STATE_WORDS or words[j + 1] in V.STILL_WORDS)
                 or _owner_match(lex.hand_places, words, j)[0]
                 or _owner_match(lex.arm_directions, words, j)[0]):
             lead = [(-1, "with")]
@@ -645,7 +648,7 @@ def _modifiers(a, toks, prv, nxt, blocked):
         prep = V.APPROACH_VERBS[a.verb].split()
         n_path, path = _path_np(prep + words[a.end:], 0, [False] * len(prep) + blocked[a.end:])
         if n_path:
-            a.direction, a.path = path, True
+            a.direction, a.path = path, path
             used.update(range(a.end, a.end + n_path - len(prep)))
     arm_pose = a.action in V.ARM_DIRECTION_ACTIONS and (a.limb or spec.get("limb")) == "arm"
     # directions and turns (the first one after the verb; "turning left" inside a walk)
@@ -671,7 +674,7 @@ def _modifiers(a, toks, prv, nxt, blocked):
             n_path, path = _path_np(words, j, blocked)
             if n_path > n and not a.path:  # "walks forward to the door"
                 a.direction = path if a.direction is None else f"{a.direction} {path}"
-                a.path = True
+                a.path = path
                 a.arrives = a.arrives or any(path.startswith(d + " ") for d in V.DESTINATIONS)
                 used.update(range(j, j + n_path))
                 j += n_path
@@ -760,6 +763,10 @@ def _action_texts(a):
         return {p: a.text for p in a.parts}, {}, _FREE["weight"] * a.count
     spec = V.ACTIONS[a.action]
     direction = a.direction
+    if a.path:      # a place the body cannot see ("toward the door", "down the street"): the
+        # way said before it, or forward; as the place, the legs' texts matched no clip and
+        # the network stood or walked backward (phrasing set D)
+        direction = (direction or "").removesuffix(a.path).strip() or "forward"
     if direction:
         direction = V.one_side(direction, a.side or spec.get("side"))
     if a.action == "turn":

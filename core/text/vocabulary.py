@@ -233,7 +233,7 @@ ACTION_SYNONYMS = {
 # Verbs the decomposer reads that captions never write (ACTION_SYNONYMS' single words are
 # both: a verb added there is a caption's word for that action in training and in the bench).
 READ_ACTION_SYNONYMS = {"retreat": "walk", "strafe": "step", "side step": "step",
-                        "flap": "wave", "arc": "turn", "backpedal": "walk"}
+                        "flap": "wave", "arc": "turn", "backpedal": "walk", "circle": "turn"}
 
 # Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
 # were checked on the retarget clips (wrist travel and height): bye and guide use the right
@@ -393,6 +393,8 @@ STYLE_SUBJECTS = {
     "youth": "youthful",
     "thug": "chimpira", "punk": "chimpira", "gangster": "chimpira", "hoodlum": "chimpira",
     "delinquent": "chimpira", "ogre": "giant", "troll": "giant", "monster": "giant",
+    "heavy man": "giant", "heavy woman": "giant", "heavy person": "giant", "heavy guy": "giant",
+    "heavyset man": "giant", "heavyset woman": "giant", "hulk": "giant",
     "ballerina": "feminine", "cheerleader": "active", "athlete": "active",
 }
 
@@ -432,9 +434,10 @@ NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5
            "eighteen": 18, "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40,
            "fifty": 50, "hundred": 100, "a hundred": 100, "half a": 0.5}
 
-# Path prepositions: "across the room", "toward the door" give a locomotion its direction
-# text; those marked True also make a clause with an unknown verb locomotion ("a zombie
-# shambles across the room" walks), "to"/"up"/"down" do not ("talks to the crowd").
+# Path prepositions: "across the room", "toward the door" make a locomotion travel (forward:
+# the place is not seen); those marked True also make a clause with an unknown verb
+# locomotion ("a zombie shambles across the room" walks), "to"/"up"/"down" do not ("talks to
+# the crowd").
 PATHS = {"across": True, "toward": True, "towards": True, "into": True, "through": True,
          "along": True, "around": True, "round": True, "past": True, "away from": True,
          "out of": True, "to": False, "up": False, "down": False, "onto": False,
@@ -563,6 +566,7 @@ LEADING_ADVERBS = {"slightly", "quickly", "slowly", "not", "never", "then", "gen
 
 # Held states and stillness: "with both arms raised", "keeping his head still".
 HOLD_WORDS = ("keep", "keeps", "keeping", "with", "hold", "holds", "holding")
+HELD_WORDS = ("held", "kept")       # ", right arm held up": the state after them
 STILL_WORDS = {"still", "motionless", "steady", "relaxed", "down", "idle", "static", "fixed"}
 AT_THE_SIDE = (("at", "by"), ("his", "her", "their", "the", "sides", "side"))  # "at his side"
 STATE_WORDS = {"raised": "hold_raised", "up": "hold_raised", "lifted": "hold_raised",
