@@ -611,8 +611,8 @@ def test_planting_feet_locks_contacts_and_touches_only_legs(walk):
 
 
 def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monkeypatch, walk):
-    # and stops below sampler.GUIDANCE_FLOOR (0.3): of 10 steps from t = 999 (999, 888, ...,
-    # 111, 0), the last three run the conditional rows alone
+    # and, where nothing is known, stops below pipeline.GUIDANCE_FLOOR (0.3): of 10 steps
+    # from t = 999 (999, 888, ..., 111, 0), the last three run the conditional rows alone
     model = get_model()
     rows = []
     real_run = Model.run
@@ -628,19 +628,19 @@ def test_guidance_starts_after_the_pure_noise_step_unless_values_are_known(monke
     rows.clear()
     path = {"points": [[0, 0], [0, -3]], "facing": None}
     generate(Request(text="a person walks", seconds=2.0, trajectory=path, steps=10), model=model)
-    assert rows == [2] * 7 + [1] * 3          # a path: guided from the first step
+    assert rows == [2] * 10                   # a path: guided from the first step to the last
     rows.clear()
     edit = Request(text="waves the left hand", edit={"base": walk.slice(0, 60),
                    "parts": ["left_arm"], "frames": (10, 50)}, steps=10)
     generate(edit, model=model)
     # an edit: first its free draft (unguided pure-noise step), then the edit itself from the
     # draft at EDIT_DRAFT_STRENGTH (0.25): the draft preset's 4 steps (pipeline.MIN_START_STEPS;
-    # 10 x 0.25 is fewer), all below the guidance floor
-    assert rows == [1] + [2] * 6 + [1] * 3 + [1] * 4
+    # 10 x 0.25 is fewer), guided from its first step
+    assert rows == [1] + [2] * 9 + [2] * 4
     rows.clear()
     monkeypatch.setattr(pipeline, "EDIT_DRAFT_STRENGTH", 1.0)
     generate(edit, model=model)
-    assert rows == [2] * 7 + [1] * 3          # no draft: the edit alone, from pure noise
+    assert rows == [2] * 10                   # no draft: the edit alone, from pure noise
 
 
 def test_an_edit_starts_from_its_draft_of_the_edited_parts(monkeypatch, walk):

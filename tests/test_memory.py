@@ -403,7 +403,7 @@ def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):
     (m,) = generate(Request(text="a person walks forward", seconds=2.0))
     assert m.meta["memory"] is not None
     # the preset's 20 steps x the clip's noise level (0.6): 12 from t = 599 down, guided down to
-    # sampler.GUIDANCE_FLOOR (599 ... 327; from noise the first runs alone), then the clip's
+    # pipeline.GUIDANCE_FLOOR (599 ... 327; from noise the first runs alone), then the clip's
     # render (memory.RENDER_STEPS, at t = 49 and 0: below the floor)
     assert rows == [2] * 6 + [1] * 6 + [1] * memory.RENDER_STEPS
     monkeypatch.setattr(pipeline, "_memory_starts", lambda *a: None)

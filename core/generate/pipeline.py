@@ -39,6 +39,13 @@ TRAJECTORY_GUIDANCE = 1.0
 # 3 seeds: 0.92 -> 0.67) and held-out edits were heard less (previous weights,
 # tools/edit_check.py: 0.458 -> 0.375 on the edited frames).
 UNGUIDED_STEPS = 1
+# ... and below this noise level (t / T) it runs the conditional rows alone: the text has set
+# the motion there, and the unconditional rows cost as much (Kynkaanniemi et al. 2024 guide
+# only in a middle interval). make bench, one-row runs: FID 53.63 -> 53.28, recognition as
+# before. Requests with known values stay guided to the end: along a path a backward walk
+# skated more (tools/path_check.py, 6 seeds: backward arc 0.021 -> 0.059, line 0.007 ->
+# 0.018).
+GUIDANCE_FLOOR = 0.3
 # A regional edit starts from a draft: the edited parts generated freely (nothing known, the
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
 # around them. Denoised from pure noise, the known body predicts its own arm (a walk's swing)
@@ -457,7 +464,8 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
         xs = model.sample(cond, kn, mk, [s * 1000 + w for s in seeds], steps=steps,
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength,
-                          progress=progress, progress_span=wspan, unguided=unguided)
+                          progress=progress, progress_span=wspan, unguided=unguided,
+                          floor=GUIDANCE_FLOOR if _free(req) else 0.0)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x

@@ -24,12 +24,6 @@ from . import representation as R
 from .schedule import alpha_bar, ddim_times
 
 REBUILD = "make train"
-# Guidance stops below this noise level (t / T): there the text has set the motion and the
-# unconditional rows change little but cost as much (Kynkaanniemi et al. 2024 guide only in a
-# middle interval). make bench, one-row runs, same weights: FID 53.63 -> 53.28, edit seam
-# acceleration 1.87 -> 1.75x, every recognition column as before (BENCHMARKS.md, "Fewer
-# network rows").
-GUIDANCE_FLOOR = 0.3
 # Two threads: the sampler is the product's hot loop. The ONNX CPU kernels split work by
 # output rows, so results stay bit-identical run to run at a fixed thread count.
 THREADS = 2
@@ -82,7 +76,7 @@ class Model:
 
     def sample(self, cond, known, mask, seeds, steps=10, guidance=2.5, init=None,
                strength=1.0, progress=None, progress_span=(0.0, 1.0), tie=None,
-               unguided=0, solver=None):
+               unguided=0, solver=None, floor=0.0):
         """(K, L, F) features (raw units) for one window, one row per seed.
 
         guidance: one scale, or one per channel (F,). known (K, L, F) or (L, F) raw values
@@ -91,8 +85,9 @@ class Model:
         tie (src, dst, channels): frame dst is known to equal frame src on those channels,
         whatever src becomes (a loop: the last pose is the first), updated every step.
         unguided: the first this many steps from pure noise run the conditional rows alone
-        (none when starting from `init`), as do those below GUIDANCE_FLOOR. solver: "ddim",
-        "dpm2m" or "eta<e>" (stochastic DDIM, e.g. "eta0.5"; SOLVER when None)."""
+        (none when starting from `init`), as do those below noise level `floor` (t / T).
+        solver: "ddim", "dpm2m" or "eta<e>" (stochastic DDIM, e.g. "eta0.5"; SOLVER when
+        None)."""
         solver = solver or SOLVER
         if solver not in ("ddim", "dpm2m") and not solver.startswith("eta"):
             raise MotionError(f"unknown sampler solver '{solver}' (ddim, dpm2m or eta<e>)")
@@ -139,7 +134,7 @@ class Model:
         lo, hi = progress_span
         unguided = unguided if init is None else 0
         for i, t in enumerate(times):
-            if guided and i >= unguided and t / T >= GUIDANCE_FLOOR:
+            if guided and i >= unguided and t / T >= floor:
                 out = self.run({"x_t": np.concatenate([x, x]),
                                 "t": np.full(rows, t / T, np.float32), **feeds})
                 x0 = out[K:] + guidance * (out[:K] - out[K:])
