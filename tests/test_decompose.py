@@ -343,7 +343,7 @@ CASES = [
     ("An elderly woman shuffles slowly to the kitchen", "elderly",
      [{"ll": "walks", "rl": "walks", "tr": "moves"}]),
     ("the kid skipped happily across the yard", "happy",
-     [{"ll": "jumps", "rl": "jumps", "tr": "forward", "la": "swings up",
+     [{"ll": "jumps", "rl": "jumps", "tr": "across the yard", "la": "swings up",
       "ra": "swings up"}]),
     ("a man staggers back three steps", "tired",
      [{"ll": "walks backward three steps", "rl": "walks backward three steps", "tr": "backward",
@@ -360,8 +360,10 @@ CASES = [
      [{"ll": "walks forward", "rl": "walks forward", "tr": "moves forward"}]),
     ("he walks backward toward the wall", None,           # the way said before the place
      [{"ll": "walks backward", "rl": "walks backward", "tr": "moves backward"}]),
-    ("circle to the left while walking", None,
-     [{"ll": "turning left", "rl": "turning left", "tr": "turning left"}]),
+    ("a person jumps into the air", None,                 # no travel: the words stay
+     [{"ll": "jumps into the air", "rl": "jumps into the air", "tr": "jumps into the air",
+       "la": "swings up", "ra": "swings up"}]),
+    ("he looks over his shoulder", None, [{"h": "looks over his shoulder"}]),
     ("a big heavy man runs forward", "giant",
      [{"ll": "runs forward", "rl": "runs forward", "tr": "forward", "la": "swings",
        "ra": "swings"}]),

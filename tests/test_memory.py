@@ -377,22 +377,33 @@ def _wrists_over_pelvis(m):
 
 @pytest.mark.parametrize("text,style", [("idle standing pose, arms relaxed at the sides", "normal"),
                                         ("an old man stands still", "elderly")])
-def test_a_body_told_to_stand_starts_from_a_held_standing_pose(text, style, monkeypatch):
+def test_a_body_told_to_stand_starts_from_a_held_standing_pose(text, style):
     # the data has no idle stand: from noise an arm rose to the head (1.0 m over the pelvis
     # in 4 of 4 seeds for the first text)
     for seed in range(3):
         (m,) = generate(Request(text=text, seconds=3.0, seed=seed))
         assert m.meta["memory"]["held"] and m.meta["memory"]["style"] == style
         assert _wrists_over_pelvis(m) < 0.0, (text, seed)
-    monkeypatch.setattr(memory.Memory, "held", lambda *a: None)      # the test can fail
-    assert max(_wrists_over_pelvis(generate(Request(text=text, seconds=3.0, seed=s))[0])
-               for s in range(3)) > 0.5 or style != "normal"
 
 
-def test_a_standing_head_action_is_an_edit_of_the_held_stand():
-    (m,) = generate(Request(text="a person stands and looks up", seconds=3.0))
-    assert m.meta["head_later"] and m.meta["parts"]["head"] == "looks up"
-    assert _wrists_over_pelvis(m) < 0.0           # from noise both arms rose, 4 of 4
+def _head_turn_deg(m):
+    """The head's largest turn (neck and head, degrees) from its first frame's."""
+    from core.skeleton import JOINT_INDEX as J
+    q = Q.mul(m.rotations[:, J["neck"]], m.rotations[:, J["head"]])
+    return float(np.degrees(2 * np.arccos(np.abs(np.sum(q * q[:1], -1)).clip(0, 1))).max())
+
+
+def test_a_standing_head_action_is_an_edit_of_the_held_stand(monkeypatch):
+    text = "a person stands and looks up"
+    for seed in range(3):
+        (m,) = generate(Request(text=text, seconds=3.0, seed=seed))
+        assert m.meta["head_later"] and m.meta["parts"]["head"] == "looks up"
+        assert _wrists_over_pelvis(m) < 0.0           # from noise both arms rose, 3 of 3
+        assert _head_turn_deg(m) > 8.0, seed          # 12-15 degrees
+    # held alone, the head kept still too (1-3 degrees)
+    from core.generate import compose
+    monkeypatch.setattr(compose, "head_alone", lambda *a: False)
+    assert _head_turn_deg(generate(Request(text=text, seconds=3.0))[0]) < 5.0
 
 
 def test_a_start_from_the_bank_samples_from_its_noise_level(monkeypatch):

@@ -113,7 +113,8 @@ def _raises(arm, text):
 
 
 # words that ask for a raise held up or done again, which the lowering would undo
-HELD_OR_REPEATED = {"keeps", "keep", "keeping", "holds", "hold", "holding", "times", "twice",
+HELD_OR_REPEATED = {"keeps", "keep", "keeping", "holds", "hold", "holding", "held", "kept",
+                    "times", "twice",
                     "repeatedly", "again", "lowers", "lower", "lowering", "whole", "throughout",
                     "continuously", "constantly", "continually", "all", "seconds", "minutes"}
 # arm texts that follow the legs (a walk's swing), those of the gaits a raise is lowered on
@@ -171,9 +172,11 @@ def _way_said(request):
 def _with_verbs(parts):
     """A trajectory text that is only a way ("forward", "sideways left", "to the left") said
     as a move that way ("moves forward"): a part-text sentence "a person forward" moved
-    nothing; an arm text that is only a held state as that arm's ("up", "raised high": a
-    raise; "stretched out"): the arms of "a person up and sprint ahead" pumped, and the other
-    arm of "a person stretched out" stretched too."""
+    nothing; an arm text that is only a held state, said as the decomposer says that arm's
+    ("up", "held up high": holds the hand raised, as ", right arm held up high" does; "stretched
+    out"): the arms of "a person up and sprint ahead" pumped, and the other arm of "a person
+    stretched out" stretched too. A state said with a way ("stretched out to the side") is
+    left to the decomposer."""
     out = dict(parts)
     text = out.get("trajectory")
     if text and says_only_a_way(text):
@@ -182,9 +185,7 @@ def _with_verbs(parts):
         words = _words(out.get(arm) or "")
         states = {V.STATE_WORDS[w] for w in words if w in V.STATE_WORDS} - {"cross_arms"}
         if len(states) == 1 and words <= set(V.STATE_WORDS) | STATE_FILLERS:
-            state = states.pop()
-            out[arm] = "raises the hand" if state == "hold_raised" else V.action_parts(
-                state, side=arm.split("_")[0])[0][arm]
+            out[arm] = V.action_parts(states.pop(), side=arm.split("_")[0])[0][arm]
     return out
 
 
@@ -538,10 +539,10 @@ def _idle(part, text):
 SENTENCE_ORDER = ("left_leg", "right_leg", "torso", "head", "left_arm", "right_arm")
 
 
+# The words around an arm's held state in a part text that say no way ("held up high")
+STATE_FILLERS = set(V.HELD_WORDS) | {"out", "high", "straight", "in", "the", "air", "above",
+                                     "head"}
 # The words that say which way a body goes (a leg text with one already says its way).
-# the words around an arm's held state in a part text ("held up high", "stretched out wide")
-STATE_FILLERS = set(V.HELD_WORDS) | set(V.STATE_EXTENSIONS) | {
-    "high", "straight", "in", "the", "air", "above", "head", "to", "side", "sides"}
 WAY_WORDS = {w for phrase in list(V.DIRECTIONS) + list(V.TURNS) for w in phrase.split()
              if w not in ("to", "the", "his", "her", "in", "of")} | {"turning", "turns"}
 

@@ -29,6 +29,7 @@ It starts from a standing take's first pose, held (Memory.held).
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
+    still = bank.held(style, seeds, seconds, text)            # a held standing pose per seed
 """
 import json
 import re
@@ -174,7 +175,7 @@ class Memory(Index):
             arms, pool, donors = self._composite(parts, style, seconds, forward)
         if not pool:
             return None
-        rng = np.random.default_rng(zlib.crc32(text.encode("utf-8")))
+        rng = _text_rng(text)
         order = self._nearest(rng.permutation(pool), seconds)
         donors = self._nearest(rng.permutation(donors), seconds) if arms else []
         fps = self.clips[pool[0]][1].fps
@@ -207,7 +208,7 @@ class Memory(Index):
         pool = hanging(style) or hanging(None)
         if not pool:
             return None
-        order = np.random.default_rng(zlib.crc32(text.encode("utf-8"))).permutation(pool)
+        order = _text_rng(text).permutation(pool)
         out = []
         for seed in seeds:
             lb, m = self.clips[order[seed % len(order)]]
@@ -293,6 +294,12 @@ def _unpack(z):
         lb = {k: lb[k] for k in LABELS} | {"mirrored": False}
         clips += [(lb, m), (mirror_labels(lb), m.mirrored())]
     return clips
+
+
+def _text_rng(text):
+    """The request text's generator for the order of takes of one kind (two wordings of one
+    kind may start from different takes)."""
+    return np.random.default_rng(zlib.crc32(text.encode("utf-8")))
 
 
 def _hangs(m):

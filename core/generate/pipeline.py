@@ -42,9 +42,10 @@ UNGUIDED_STEPS = 1
 # ... and below this noise level (t / T) it runs the conditional rows alone: the text has set
 # the motion there, and the unconditional rows cost as much (Kynkaanniemi et al. 2024 guide
 # only in a middle interval). make bench, one-row runs: FID 53.63 -> 53.28, recognition as
-# before. Requests with known values stay guided to the end: along a path a backward walk
-# skated more (tools/path_check.py, 6 seeds: backward arc 0.021 -> 0.059, line 0.007 ->
-# 0.018).
+# before. Requests with known values or a loop stay guided to the end: along a path a
+# backward walk skated more (tools/path_check.py, 6 seeds: backward arc 0.021 -> 0.059, line
+# 0.007 -> 0.018). A bank start's render (memory.RENDER_STRENGTH, below the floor) runs the
+# text's rows alone.
 GUIDANCE_FLOOR = 0.3
 # A regional edit starts from a draft: the edited parts generated freely (nothing known, the
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
@@ -175,7 +176,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
 def _memory_starts(req, periods, seeds, model, seconds):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
     for a one-period request with no edit, keyframes or loop that one clip (or a gait with a
-    standing clip's arms) answers, and along a path only a forward gait; else None. (A loop started
+    standing clip's arms) answers, along a path only a forward gait, or a body told only to
+    stand (a held standing pose: memory.Memory.held); else None. (A loop started
     from a clip, which does not loop, jumped at the seam: 2.8x the acceleration there,
     against 1.4x from noise.)"""
     if req.edit is not None or req.keyframes or req.loop or len(periods) != 1:
@@ -280,16 +282,9 @@ def _arms_later(req, later, progress, model):
                                             if k not in later})
     bases = generate(first, _scaled(progress, 0.0, 0.5), model)
     texts = {p: req.parts[p] for p in later}
-    said = lambda parts: None if parts is None else dict(parts, **texts)  # noqa: E731
-    out = []
-    for base, m, _ in _second_pass(req, bases, texts, 0.0,
-                                   " and ".join(p.replace("_", " ") for p in later), progress,
-                                   model):
-        m.meta = dict(base.meta, parts=said(base.meta["parts"]), arms_later=later,
-                      periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
-                      timing=m.meta["timing"])
-        out.append(m)
-    return out
+    return [_said_later(base, m, texts, arms_later=later) for base, m, _ in _second_pass(
+        req, bases, texts, 0.0, " and ".join(p.replace("_", " ") for p in later), progress,
+        model)]
 
 
 def _head_later(req, head, progress, model):
@@ -298,14 +293,19 @@ def _head_later(req, head, progress, model):
     every frame. From noise both arms rose in 4 of 4; from the held stand with the head's text
     the head kept still."""
     first = dataclasses.replace(req, parts=dict(req.parts, head=IDLE["head"]))
-    out = []
-    for base, m, _ in _second_pass(req, generate(first, _scaled(progress, 0.0, 0.5), model),
-                                   {"head": head}, 0.0, "head", progress, model):
-        m.meta = dict(base.meta, parts=dict(base.meta["parts"], head=head), head_later=True,
-                      periods=[dict(p, parts=dict(p["parts"], head=head))
-                               for p in base.meta["periods"]], timing=m.meta["timing"])
-        out.append(m)
-    return out
+    styled = dataclasses.replace(req, style=compose.style_of(req))     # the edit's too
+    bases = generate(first, _scaled(progress, 0.0, 0.5), model)
+    return [_said_later(base, m, {"head": head}, head_later=True) for base, m, _ in
+            _second_pass(styled, bases, {"head": head}, 0.0, "head", progress, model)]
+
+
+def _said_later(base, m, texts, **flags):
+    """Second-pass motion `m` with its first pass's meta, the parts `texts` said in it."""
+    said = lambda parts: None if parts is None else dict(parts, **texts)  # noqa: E731
+    m.meta = dict(base.meta, parts=said(base.meta["parts"]), timing=m.meta["timing"],
+                  periods=[dict(p, parts=said(p["parts"])) for p in base.meta["periods"]],
+                  **flags)
+    return m
 
 
 def _second_pass(req, bases, texts, seconds, what, progress, model, swing=None):
@@ -465,7 +465,7 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength,
                           progress=progress, progress_span=wspan, unguided=unguided,
-                          floor=GUIDANCE_FLOOR if _free(req) else 0.0)
+                          floor=GUIDANCE_FLOOR if _free(req) and not req.loop else 0.0)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x

@@ -13,14 +13,16 @@ part, a comma joins a following "-ing" clause. Parts no action drives get their 
 "without moving his arms" forces the arms idle.
 
 Paths and guesses: a path phrase ("across the room", "toward the door", vocabulary PATHS) makes
-a locomotion travel forward, or the way said before it ("backs toward the wall"): the place is
-not seen. A clause whose verb is unknown but which says where the body goes
-(a direction, a path, "5 metres", "ten steps") walks that way ("a zombie shambles forward",
-"moonwalks backwards 5 meters"); the verb must look like one (-s/-ed/-ing, first word, after a
-pronoun), so "rolls the ball forward" stays unknown. Object verbs (vocabulary HAULS: carry,
-push, pull, drag) with a path add a walk while the arms keep their hold; "stomps toward the
-door" is a walk. A held state ("with both arms stretched out", ", head down", "holds it up":
-"it" is the limb just named) is an action of its own that joins the period it is said in.
+a walk, run or haul (vocabulary TRAVELS) travel forward, or the way said before it ("backs
+toward the wall"): the place is not seen; any other action keeps it as its direction text
+("jumps into the air", "looks over his shoulder"). A clause whose verb is unknown but which says
+where the body goes (a direction, a path, "5 metres", "ten steps") walks that way ("a zombie
+shambles forward", "moonwalks backwards 5 meters"); the verb must look like one (-s/-ed/-ing,
+first word, after a pronoun), so "rolls the ball forward" stays unknown. Object verbs
+(vocabulary HAULS: carry, push, pull, drag) with a path add a walk while the arms keep their
+hold; "stomps toward the door" is a walk. A held state ("with both arms stretched out", ", head
+down", "holds it up": "it" is the limb just named) is an action of its own that joins the period
+it is said in.
 
 Parts named by words (issue 16): a clause the rules cannot map goes only to the parts its body
 nouns name, in the user's words ("taps his right foot": the right leg; "rotates his wrists":
@@ -763,9 +765,9 @@ def _action_texts(a):
         return {p: a.text for p in a.parts}, {}, _FREE["weight"] * a.count
     spec = V.ACTIONS[a.action]
     direction = a.direction
-    if a.path:      # a place the body cannot see ("toward the door", "down the street"): the
-        # way said before it, or forward; as the place, the legs' texts matched no clip and
-        # the network stood or walked backward (phrasing set D)
+    if a.path and a.action in V.TRAVELS:  # a place the body cannot see ("down the street"):
+        # the way said before it, or forward; as the place, the legs' texts matched no clip
+        # and the network stood or walked backward (phrasing set D)
         direction = (direction or "").removesuffix(a.path).strip() or "forward"
     if direction:
         direction = V.one_side(direction, a.side or spec.get("side"))

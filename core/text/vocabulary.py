@@ -233,7 +233,7 @@ ACTION_SYNONYMS = {
 # Verbs the decomposer reads that captions never write (ACTION_SYNONYMS' single words are
 # both: a verb added there is a caption's word for that action in training and in the bench).
 READ_ACTION_SYNONYMS = {"retreat": "walk", "strafe": "step", "side step": "step",
-                        "flap": "wave", "arc": "turn", "backpedal": "walk", "circle": "turn"}
+                        "flap": "wave", "arc": "turn", "backpedal": "walk"}
 
 # Dataset contents (Bandai Namco datasets 1 and 2) as canonical actions with options. Sides
 # were checked on the retarget clips (wrist travel and height): bye and guide use the right
@@ -434,10 +434,10 @@ NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5
            "eighteen": 18, "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40,
            "fifty": 50, "hundred": 100, "a hundred": 100, "half a": 0.5}
 
-# Path prepositions: "across the room", "toward the door" make a locomotion travel (forward:
-# the place is not seen); those marked True also make a clause with an unknown verb
-# locomotion ("a zombie shambles across the room" walks), "to"/"up"/"down" do not ("talks to
-# the crowd").
+# Path prepositions: "across the room", "toward the door" make a walk, run or haul travel
+# (forward: the place is not seen; TRAVELS); those marked True also make a clause with an
+# unknown verb locomotion ("a zombie shambles across the room" walks), "to"/"up"/"down" do
+# not ("talks to the crowd").
 PATHS = {"across": True, "toward": True, "towards": True, "into": True, "through": True,
          "along": True, "around": True, "round": True, "past": True, "away from": True,
          "out of": True, "to": False, "up": False, "down": False, "onto": False,
@@ -498,6 +498,9 @@ LOCOMOTION_ACTIONS = ("walk", "run", "dash", "step", "jump", "hop")
 GROUND_SPEEDS = {"walk": 1.3, "step": 1.0, "run": 3.0, "dash": 5.0, "jump": 2.0, "hop": 1.5}
 # Actions whose direction may be a path phrase ("walks to the door", "points at the car").
 PATH_ACTIONS = LOCOMOTION_ACTIONS + ("carry", "push", "pull", "drag", "point", "reach", "look")
+# ... and those a path phrase sends forward ("jumps into the air" stays up, "looks over his
+# shoulder" and "points down the road" are no travel)
+TRAVELS = ("walk", "run", "dash", "step", "carry", "push", "pull", "drag")
 # Verbs that walk when they have a direction ("stomps toward the door"; "stomps his foot" kicks).
 WALK_WHEN_DIRECTED = {"stomp", "stamp"}
 # Nouns that read as travelling before a path ("heads towards the exit").
