@@ -1180,22 +1180,24 @@ def test_part_texts_beside_a_style_or_a_bare_way_move_as_said(text, parts, legs,
     assert p["parts"]["left_leg"] == legs and compose.style_of(req) == style
 
 
-@pytest.mark.parametrize("parts,said", [
+@pytest.mark.parametrize("parts,said,held", [
     ({"left_arm": "up", "right_arm": "up", "trajectory": "sprint ahead"},
-     {"left_arm": "holds both hands raised", "right_arm": "holds both hands raised"}),  # pumped
+     {"left_arm": "raises both hands", "right_arm": "raises both hands"}, False),   # pumped
     ({"right_arm": "held up high"}, {"right_arm": "holds the right hand raised",
-                                     "left_arm": V.IDLE["left_arm"]}),
+                                     "left_arm": V.IDLE["left_arm"]}, True),
     # a way beside the state is the decomposer's ("out to the side" is not "in front")
-    ({"left_arm": "stretched out to the side"}, {"left_arm": "stretched out to the side"}),
+    ({"left_arm": "stretched out to the side"}, {"left_arm": "stretched out to the side"},
+     True),
     # the other arm of "a person stretched out" stretched too
     ({"left_arm": "stretched out"}, {"left_arm": "holds the left arm stretched out in front",
-                                     "right_arm": V.IDLE["right_arm"]})])
-def test_an_arm_text_that_is_only_a_held_state_is_that_arms(parts, said):
+                                     "right_arm": V.IDLE["right_arm"]}, True)])
+def test_an_arm_text_that_is_only_a_state_is_that_arms(parts, said, held):
     from core.generate import compose
     req = Request(parts=parts, seconds=8.0).validated()[0]
     (p,) = compose.plan(req)
     assert {k: p["parts"][k] for k in said} == said
-    assert compose.raising_arms(req, [p]) == {}       # held: never lowered after 2.5 s
+    # a raise is lowered after 2.5 s, as the data's raises are; a hold never is
+    assert (compose.raising_arms(req, [p]) == {}) == held
 
 
 def test_a_walk_to_a_place_walks_forward_from_a_walk_take():

@@ -172,11 +172,12 @@ def _way_said(request):
 def _with_verbs(parts):
     """A trajectory text that is only a way ("forward", "sideways left", "to the left") said
     as a move that way ("moves forward"): a part-text sentence "a person forward" moved
-    nothing; an arm text that is only a held state, said as the decomposer says that arm's
-    ("up", "held up high": holds the hand raised, as ", right arm held up high" does; "stretched
-    out"): the arms of "a person up and sprint ahead" pumped, and the other arm of "a person
-    stretched out" stretched too. A state said with a way ("stretched out to the side") is
-    left to the decomposer."""
+    nothing; an arm text that is only a state, as that arm's action: "up", "lifted up high"
+    a raise, as the data says it (the arms of "a person up and sprint ahead" pumped; said
+    "holds ... raised", both arms read as waving now and then: phrasing_check), "held up high"
+    a hold, as ", right arm held up high" is (never lowered), "stretched out" (the other arm
+    of "a person stretched out" stretched too). A state said with a way ("stretched out to the
+    side") is left to the decomposer."""
     out = dict(parts)
     text = out.get("trajectory")
     if text and says_only_a_way(text):
@@ -185,7 +186,9 @@ def _with_verbs(parts):
         words = _words(out.get(arm) or "")
         states = {V.STATE_WORDS[w] for w in words if w in V.STATE_WORDS} - {"cross_arms"}
         if len(states) == 1 and words <= set(V.STATE_WORDS) | STATE_FILLERS:
-            out[arm] = V.action_parts(states.pop(), side=arm.split("_")[0])[0][arm]
+            state = states.pop()
+            out[arm] = "raises the hand" if state == "hold_raised" and not words & set(
+                V.HELD_WORDS) else V.action_parts(state, side=arm.split("_")[0])[0][arm]
     return out
 
 
