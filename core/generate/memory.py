@@ -35,6 +35,7 @@ import json
 import re
 import threading
 import zlib
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -202,9 +203,8 @@ class Memory(Index):
         bank has no such take of that style. The request's `text` and the seed pick the take,
         as in `starts`."""
         def hanging(style):
-            return [i for i, (lb, m) in enumerate(self.clips) if not _travels(lb) and (
-                asks_any_style(style) or canonical_style(lb) == canonical_style(
-                    style_name(style))) and _hangs(m)]
+            return [i for i in self._hanging if asks_any_style(style) or canonical_style(
+                self.clips[i][0]) == canonical_style(style_name(style))]
         pool = hanging(style) or hanging(None)
         if not pool:
             return None
@@ -219,6 +219,11 @@ class Memory(Index):
                                           "style": style_of_label(lb["style"]),
                                           "held": True}}))
         return out
+
+    @cached_property
+    def _hanging(self):
+        """The standing takes whose first pose hangs both arms (found once: a pose each)."""
+        return [i for i, (lb, m) in enumerate(self.clips) if not _travels(lb) and _hangs(m)]
 
     def _nearest(self, clips, seconds):
         """The clips by how far their length is from `seconds`, nearest first (looped gaits
