@@ -414,6 +414,63 @@ def test_a_said_distance_is_read_as_typed(text, metres):
     assert compose.said_distance(text) == (None if metres is None else pytest.approx(metres))
 
 
+@pytest.mark.parametrize("text, steps", [
+    ("takes three steps forward", 3.0), ("walks 5 paces.", 5.0), ("a couple of steps", 2.0),
+    ("a single step back", 1.0), ("step back a few steps", 3.0), ("takes a step", 1.0),
+    ("walks with heavy steps", None), ("steps forward", None), ("walks forward", None)])
+def test_a_count_of_steps_is_read_as_typed(text, steps):
+    from core.generate import compose
+    assert compose.said_steps(text) == steps
+
+
+@pytest.mark.parametrize("text, seconds, way, steps", [
+    ("a person takes three steps forward", 6.0, "forward", 3),
+    ("she steps back two paces", 6.0, "backward", 2),
+    ("takes four steps to the left", 8.0, "left", 4),
+    ("a man runs eight steps forward and stops", 6.0, "run", 8)])
+def test_a_count_of_steps_is_walked_at_the_datas_pace_then_the_body_stands(
+        text, seconds, way, steps):
+    """The steps take the data's time (compose.STEP_PACE) and its distance; the rest of the
+    request stands still (legs and ground idle); the path is followed exactly."""
+    from core.generate import compose
+    gait = "run" if way == "run" else "walk"
+    per_second, lengths = compose.STEP_PACE[gait]
+    metres = steps * lengths["forward" if way == "run" else way]
+    m = gen(text=text, seconds=seconds)[0]
+    periods = m.meta["periods"]
+    assert len(periods) == 2 and periods[1]["parts"]["trajectory"] == V.IDLE["trajectory"]
+    assert all(periods[1]["parts"][k] == V.IDLE[k] for k in ("left_leg", "right_leg"))
+    assert periods[0]["weight"] == pytest.approx(steps / per_second + compose.MOVE_EASE)
+    assert sum(p["weight"] for p in periods) == pytest.approx(seconds)
+    ground = m.root_translation[:, :2] - m.root_translation[0, :2]
+    end = np.array(compose.IMPLIED_DIRECTIONS["forward" if way == "run" else way]) * metres
+    assert ground[-1] == pytest.approx(end, abs=1e-6)
+    moved = np.linalg.norm(ground - ground[-1], axis=1) > 1e-6
+    assert np.flatnonzero(moved)[-1] / m.fps <= periods[0]["weight"] + 0.05
+    assert M.control_metrics(m, m.meta["implied_path"])["avg_err_m"] < 1e-9
+
+
+@pytest.mark.parametrize("text, seconds", [
+    ("a person backs up slowly", 6.0),               # the decomposer's "a few steps": unsaid
+    ("a person walks forward ten steps", 4.0),        # no time left to stand
+    ("takes three steps forward", 1.5)])
+def test_steps_the_words_do_not_count_or_that_fill_the_request_are_one_period(text, seconds):
+    from core.generate import compose
+    req = Request(text=text, seconds=seconds).validated()[0]
+    assert len(compose.plan(req)) == 1
+
+
+def test_a_count_of_steps_beside_another_period_times_the_steps():
+    from core.generate import compose
+    req = Request(text="takes one step backwards, then waves", seconds=6.0).validated()[0]
+    periods = compose.plan(req)
+    assert [p.get("steps") for p in periods] == [1.0, None]
+    assert periods[0]["weight"] == pytest.approx(1 / compose.STEP_PACE["walk"][0]
+                                                 + compose.MOVE_EASE)
+    path = compose.implied_path(req, periods)
+    assert path["points"][-1] == [0.0, compose.STEP_PACE["walk"][1]["backward"]]
+
+
 def test_walking_backwards_goes_backwards_facing_forward():
     m = gen(text="a person walks backwards", seconds=4.0)[0]
     assert m.meta["implied_path"]["points"][-1] == [0.0, 3.6]

@@ -27,7 +27,7 @@ def plan(request):
     their motion is known, and a decomposition's "stands still" for the legs of a walking base
     contradicts it (held-out edits, `tools/edit_check.py`, stage-1 model: 0.125 of the edited
     arms recognised with the previous code, 0.25 with text for the edited parts only)."""
-    periods = _plan(request)
+    periods = counted_steps(request, _plan(request))
     if request.edit is not None:
         for p in periods:
             p["parts"] = {k: (t if k in request.edit["parts"] else None)
@@ -308,7 +308,8 @@ IMPLIED_SPEED = 0.9
 # ground directions (x, y) in the request's frame, facing -Y: the character's left is +X
 IMPLIED_DIRECTIONS = {"forward": (0.0, -1.0), "backward": (0.0, 1.0), "backwards": (0.0, 1.0),
                       "left": (1.0, 0.0), "right": (-1.0, 0.0)}
-WALK_WORDS = {"walk", "walks", "walking", "step", "steps", "stepping"}
+STEP_WORDS = {"step", "steps", "stepping"}
+WALK_WORDS = {"walk", "walks", "walking"} | STEP_WORDS
 RUN_WORDS = {"run", "runs", "running", "jog", "jogs", "jogging", "sprint", "sprints",
              "sprinting", "dash", "dashes", "dashing"}
 SIDEWAYS = {"sideways", "sidestep", "sidesteps", "sidestepping"}
@@ -371,6 +372,83 @@ def implied_path(request, periods):
     return {"points": points, "times": times, "facing": 0.0}
 
 
+# A said count of steps ("takes three steps forward", "steps back a few steps") is walked at
+# the data's pace, then the body stands: the training split's walks take 1.8 steps a second
+# (toe contacts that begin), runs 2.4; a step is 0.65 m forward, 0.45 m backward, 0.55 m
+# sideways, 1.15 m running (medians, `tools/step_check.py --pace`). Alone, the network stood
+# or walked the whole length ("three steps" in 6 s: 0 m or 1.3 m, late; "five steps ... and
+# stops": 4-6 m).
+STEP_PACE = {"walk": (1.8, {"forward": 0.65, "backward": 0.45, "backwards": 0.45, "left": 0.55,
+                            "right": 0.55}),
+             "run": (2.4, {"forward": 1.15})}
+# the stand after the steps is its own period when it lasts this long; shorter, the steps
+# fill the request
+STAND_AFTER_SECONDS = 0.5
+
+
+def counted_steps(request, periods):
+    """The periods of a free request (no path, edit, keyframes or loop) whose words count
+    steps, each period whose legs count them marked {"steps": n} and timed to take them at
+    STEP_PACE (step_seconds), the others sharing the rest of the request by their weights; a
+    lone counted period followed by a standing copy of it (legs and ground still, arms as they
+    were). Where the rest is too short for the others, only marked (its path then walks the
+    count over the period as the text times it)."""
+    said = " ".join([request.text or ""] + [t for t in request.parts.values() if t])
+    if (request.trajectory is not None or request.edit is not None
+            or request.keyframes is not None or request.loop or said_steps(said) is None):
+        return periods
+    marked = []
+    for p in periods:
+        n = said_steps(p["parts"]["left_leg"]) or said_steps(p["parts"]["right_leg"])
+        gait = _gait(p["parts"]) if n is not None else None
+        if gait is not None:    # arms told to hang on stepping legs: both legs stuck out ahead
+            swing = V.ACTIONS[gait]["also"]["arms"]     # in the air for 1 s in 3 of 3 seeds
+            p = dict(p, steps=n, parts={k: swing if k in ARMS and t == V.IDLE[k] else t
+                                        for k, t in p["parts"].items()})
+        marked.append(p)
+    need = {k: t for k, t in enumerate(map(step_seconds, marked)) if t is not None}
+    if len(marked) == 1 and need and request.seconds - need[0] >= STAND_AFTER_SECONDS:
+        stand = _standing(marked[0], style_of(request))
+        stand["parts"]["trajectory"] = V.IDLE["trajectory"]
+        marked.append(stand)
+    others = [k for k in range(len(marked)) if k not in need]
+    rest = request.seconds - sum(need.values())
+    if not need or not others or rest < STAND_AFTER_SECONDS * len(others):
+        return marked
+    w = sum(marked[k]["weight"] for k in others)
+    return [dict(p, weight=need[k] if k in need else p["weight"] / w * rest)
+            for k, p in enumerate(marked)]
+
+
+def step_seconds(period):
+    """Seconds the steps a period counts ({"steps": n}) take at STEP_PACE, eased in and out
+    over MOVE_EASE; None where it counts none, says a distance, or its gait goes no way
+    STEP_PACE knows."""
+    move = _straight_move(period)
+    if (move is None or period.get("steps") is None
+            or said_distance(period["parts"]["trajectory"]) is not None):
+        return None
+    way, gait, _ = move
+    return period["steps"] / STEP_PACE[gait][0] + MOVE_EASE
+
+
+def said_steps(text):
+    """Steps a text counts ("three steps", "5 paces", "a couple of steps", "a step"), or
+    None: the number right before the first of V.STEP_NOUNS that has one ("step back a few
+    steps")."""
+    words = [w.rstrip(".") for w in re.sub(r"[^a-z0-9. ]", " ", (text or "").lower()).split()]
+    for k, w in enumerate(words):
+        if w not in V.STEP_NOUNS:
+            continue
+        for n in (3, 2, 1):
+            number = " ".join(words[max(0, k - n):k]) if k >= n else None
+            if number in V.NUMBERS:
+                return float(V.NUMBERS[number])
+            if n == 1 and number and re.fullmatch(r"\d+(\.\d+)?", number):
+                return float(number)
+    return None
+
+
 # A move between periods starts and stops over this long (at most a quarter of its period):
 # the positions of a constant speed from the period's first frame jump from standing.
 MOVE_EASE = 0.6
@@ -390,8 +468,8 @@ def _eased(metres, seconds, pieces=4):
 
 def _straight_move(period):
     """(way, gait, metres or None) of a period whose trajectory moves straight one way
-    (IMPLIED_DIRECTIONS): forward with a said distance on walking or running legs, or
-    backward or sideways walking; None otherwise."""
+    (IMPLIED_DIRECTIONS): forward with a said distance (or a said count of steps: STEP_PACE)
+    on walking or running legs, or backward or sideways walking; None otherwise."""
     parts = period["parts"]
     said = _words(parts.get("trajectory"))
     legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
@@ -403,10 +481,15 @@ def _straight_move(period):
         ways = [w for w in ("left", "right") if w in text]
     # to one side only when said sideways: "walks to the left" alone, as the held-out captions
     # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
-    if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS):
+    # (counted steps to one side are side steps: "takes three steps to the right")
+    if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS
+                          and period.get("steps") is None):
         return None
     gait = _gait(parts)
     metres = said_distance(parts.get("trajectory"))
+    steps = period.get("steps") if metres is None and gait else None
+    if steps is not None and ways[0] in STEP_PACE[gait][1]:
+        metres = steps * STEP_PACE[gait][1][ways[0]]
     if ways[0] == "forward" and (metres is None or gait is None or text & RETURN_WORDS):
         return None
     if ways[0] != "forward" and gait != "walk":
@@ -666,7 +749,9 @@ def paused(periods, frame_period, positions, fps, style=None):
 def _gait(parts):
     """ "walk" or "run" where the legs' texts say one, else None."""
     legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
-    return "walk" if legs & WALK_WORDS else "run" if legs & RUN_WORDS else None
+    if legs & RUN_WORDS and not legs & WALK_WORDS - STEP_WORDS:     # "runs ten steps forward"
+        return "run"
+    return "walk" if legs & WALK_WORDS else None
 
 
 def _standing(period, style):

@@ -432,7 +432,7 @@ NUMBERS = {"a": 1, "an": 1, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5
            "a couple of": 2, "a few": 3, "several": 4, "some": 3, "many": 6, "a dozen": 12,
            "thirteen": 13, "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17,
            "eighteen": 18, "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40,
-           "fifty": 50, "hundred": 100, "a hundred": 100, "half a": 0.5}
+           "fifty": 50, "hundred": 100, "a hundred": 100, "half a": 0.5, "a single": 1}
 
 # Path prepositions: "across the room", "toward the door" make a walk, run or haul travel
 # (forward: the place is not seen; TRAVELS); those marked True also make a clause with an
