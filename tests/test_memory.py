@@ -499,3 +499,39 @@ def test_a_backward_walk_from_a_forward_walk_played_backward_keeps_its_feet_down
         ankles = m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2]
         assert ankles.max() < 0.4, (seed, ankles.max())
         assert m.root_translation[-1, 1] - m.root_translation[0, 1] > 4.0    # backward: +Y
+
+
+@pytest.mark.parametrize("text,way", [("a person takes three steps forward", "walk"),
+                                      ("step back a few steps", "backward"),
+                                      ("takes three steps to the right", "walk-right")])
+def test_counted_steps_start_from_a_take_then_a_held_stand_and_keep_their_legs_down(text, way):
+    # from noise both legs stuck out ahead, both ankles 0.3-0.4 m up over the first second
+    # (tools/step_check.py: in 1 of 4 motions)
+    from core.skeleton import JOINT_INDEX as J
+    for seed in range(3):
+        (m,) = generate(Request(text=text, seconds=6.0, seed=seed))
+        got = m.meta["memory"]
+        assert got["then"]["held"] and got.get("played_backward", False) == (way == "backward")
+        ankles = m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2]
+        assert (ankles - ankles.min(0)).min(1).max() < 0.15, (text, seed)
+
+
+def test_a_take_then_a_stand_goes_on_from_where_the_take_ends(bank):
+    walk = bank.starts({"left_leg": "walks forward", "right_leg": "walks forward",
+                        "trajectory": "moves forward", "left_arm": "swings naturally",
+                        "right_arm": "swings naturally", "head": "looks ahead",
+                        "torso": "stays upright"}, None, [0], 2.0)[0]
+    stand = bank.held(None, [0], 3.0)[0]
+    walk.rotations[:, 0] = Q.mul(Q.from_yaw(0.7), walk.rotations[:, 0])   # facing elsewhere
+    out = memory.then_stand(walk, stand)
+    n, k = walk.num_frames - 1, int(round(memory.STOP_SECONDS * walk.fps))
+    assert out.num_frames == n + stand.num_frames
+    assert np.array_equal(out.rotations[:n - k], walk.rotations[:n - k])     # the take as it is
+    assert np.array_equal(out.root_translation[:n, :2], walk.root_translation[:n, :2])
+    # the stand: its pose, turned to the take's last heading, from the take's last position
+    assert Q.yaw(out.rotations[n, 0]) == pytest.approx(Q.yaw(walk.rotations[-1, 0]), abs=1e-9)
+    assert out.root_translation[n, :2] == pytest.approx(walk.root_translation[-1, :2])
+    assert np.allclose(out.rotations[n:, 1:], stand.rotations[:, 1:])
+    # blended: no joint turns more than 55 degrees from one frame to the next (69 unblended)
+    step = Q.angle_between(out.rotations[1:], out.rotations[:-1])
+    assert np.degrees(step).max() < 55.0

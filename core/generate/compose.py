@@ -335,7 +335,7 @@ def implied_path(request, periods):
         return None
     seconds = float(request.seconds)
     if len(periods) == 1:
-        move = _straight_move(periods[0])
+        move = straight_move(periods[0])
         if move is None:
             return None
         way, gait, metres = move
@@ -350,7 +350,7 @@ def implied_path(request, periods):
         a, b = bounds[k], bounds[k + 1]
         if period["parts"].get("trajectory") == V.IDLE["trajectory"]:
             continue
-        move = _straight_move(period)
+        move = straight_move(period)
         if move is None or move[2] is None:
             return None
         way, gait, metres = move
@@ -424,7 +424,7 @@ def step_seconds(period):
     """Seconds the steps a period counts ({"steps": n}) take at STEP_PACE, eased in and out
     over MOVE_EASE; None where it counts none, says a distance, or its gait goes no way
     STEP_PACE knows."""
-    move = _straight_move(period)
+    move = straight_move(period)
     if (move is None or period.get("steps") is None
             or said_distance(period["parts"]["trajectory"]) is not None):
         return None
@@ -466,7 +466,7 @@ def _eased(metres, seconds, pieces=4):
     return list(zip(ts / seconds, d))
 
 
-def _straight_move(period):
+def straight_move(period):
     """(way, gait, metres or None) of a period whose trajectory moves straight one way
     (IMPLIED_DIRECTIONS): forward with a said distance (or a said count of steps: STEP_PACE)
     on walking or running legs, or backward or sideways walking; None otherwise."""
@@ -505,8 +505,8 @@ WAY_FACING = {"backward": np.pi, "backwards": np.pi, "left": -np.pi / 2, "right"
 
 def path_turned(periods):
     """Radians to add to the headings a path gives (core.trajectory.sample_path): WAY_FACING
-    of the one way every moving period's gait goes (_straight_move), else 0."""
-    ways = {(_straight_move(p) or ("forward",))[0] for p in periods
+    of the one way every moving period's gait goes (straight_move), else 0."""
+    ways = {(straight_move(p) or ("forward",))[0] for p in periods
             if p["parts"].get("trajectory") != V.IDLE["trajectory"]}
     return WAY_FACING.get(ways.pop(), 0.0) if len(ways) == 1 else 0.0
 

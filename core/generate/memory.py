@@ -74,6 +74,7 @@ LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times
 SLOWEST = 1.25         # ... and is slowed to last the request by at most this factor
 STRAIGHT_DEG = 20.0    # a gait loops only if it turns less (a looped turn would zigzag)
 LABELS = ("dataset", "content", "style", "file")
+STOP_SECONDS = 0.5     # then_stand: a take's walk blended into the stand over this long
 FORWARD = "moves forward"  # the label trajectory text of the gaits a path may start from
 REBUILD = "python -m models.training.memory (make memory)"
 
@@ -324,6 +325,29 @@ def played_backward(m):
     out = Motion(m.fps, m.root_translation[::-1].copy(), m.rotations[::-1].copy(),
                  m.offsets.copy(), dict(m.meta))
     out.meta["memory"] = dict(m.meta.get("memory") or {}, played_backward=True)
+    return out
+
+
+def then_stand(first, stand, fade=STOP_SECONDS):
+    """Motion `first` up to its last frame, then `stand` (same rate), turned and moved to go
+    on from where `first` ends and facing its way; `first`'s last `fade` seconds blended
+    into `stand`'s first pose (a take walks on; the data never stops one)."""
+    turn = Q.from_yaw(Q.yaw(first.rotations[-1, 0]) - Q.yaw(stand.rotations[0, 0]))
+    rot2 = stand.rotations.copy()
+    rot2[:, 0] = Q.mul(turn, rot2[:, 0])
+    root2 = Q.rotate(turn, stand.root_translation - stand.root_translation[0])
+    root2[:, :2] += first.root_translation[-1, :2]
+    root2[:, 2] = stand.root_translation[:, 2]
+    rot1, root1 = first.rotations[:-1].copy(), first.root_translation[:-1].copy()
+    k = min(int(round(fade * first.fps)), len(rot1) - 1)
+    if k > 0:
+        w = np.linspace(0.0, 1.0, k + 2)[1:-1]
+        rot1[-k:] = Q.slerp(rot1[-k:], rot2[:1], w[:, None])
+        root1[-k:, 2] = (1.0 - w) * root1[-k:, 2] + w * root2[0, 2]
+    out = Motion(first.fps, np.concatenate([root1, root2]), np.concatenate([rot1, rot2]),
+                 first.offsets.copy(), dict(first.meta))
+    out.meta["memory"] = dict(first.meta.get("memory") or {},
+                              then=(stand.meta.get("memory") or {}))
     return out
 
 

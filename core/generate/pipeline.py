@@ -20,7 +20,7 @@ import numpy as np
 from .. import quat as Q
 from ..footpin import contact_runs
 from ..motion import Motion, resample
-from ..text.vocabulary import IDLE
+from ..text.vocabulary import IDLE, content_parts
 from ..trajectory import parse_trajectory, sample_path
 from . import compose, memory, postprocess as P
 from . import representation as R
@@ -180,12 +180,14 @@ def _memory_starts(req, periods, seeds, model, seconds):
     stand (a held standing pose: memory.Memory.held); else None. (A loop started
     from a clip, which does not loop, jumped at the seam: 2.8x the acceleration there,
     against 1.4x from noise.)"""
-    if req.edit is not None or req.keyframes or req.loop or len(periods) != 1:
+    if req.edit is not None or req.keyframes or req.loop or len(periods) > 2:
         return None
     bank = memory.of(model)
     if bank is None:
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
+    if len(periods) == 2:
+        return _steps_starts(bank, req, periods, seeds, seconds, said)
     if req.trajectory is not None:       # the path says the distance: a clip need not
         periods = compose.unsaid_distances(periods)
     style, along = compose.style_of(req), req.trajectory is not None
@@ -206,6 +208,39 @@ def _memory_starts(req, periods, seeds, model, seconds):
         # still"), in 4 of 4 for "idle standing pose, arms relaxed at the sides"
         starts = bank.held(style, seeds, seconds, said)
     return starts
+
+
+# the data's content a counted walk starts from, by the way it goes (backward: the forward
+# walk's take played backward, as for a lone backward walk)
+STEP_TAKES = {"forward": "walk", "backward": "walk", "backwards": "walk", "left": "walk-left",
+              "right": "walk-right"}
+
+
+def _steps_starts(bank, req, periods, seeds, seconds, said):
+    """Starts for a counted walk and the stand after it (compose.counted_steps): the gait's
+    take over the steps' time, then a held standing pose (memory.then_stand), or a standing
+    take where the stand does something (a wave goes on); None for any other two periods or
+    where the bank has neither.
+    (From noise, both legs stuck out ahead in the air over the first second in a quarter of
+    the motions: tools/step_check.py.)"""
+    walk, stand = periods
+    move = compose.straight_move(walk)
+    if walk.get("steps") is None or move is None:
+        return None
+    way, gait, _ = move
+    content = "run" if gait == "run" else STEP_TAKES[way]
+    legs = content_parts(content)
+    parts = dict(walk["parts"], **{k: legs[k] for k in ("left_leg", "right_leg", "trajectory")})
+    t = seconds * walk["weight"] / (walk["weight"] + stand["weight"])
+    style = compose.style_of(req)
+    first = bank.starts(parts, style, seeds, t, said, forward=content in ("walk", "run"))
+    rest = bank.held(style, seeds, seconds - t, said) if compose.stands_idle(stand) else \
+        bank.starts(stand["parts"], style, seeds, seconds - t, said)
+    if not first or not rest:
+        return None
+    if content == "walk" and way != "forward":
+        first = [memory.played_backward(m) for m in first]
+    return [memory.then_stand(a, b) for a, b in zip(first, rest)]
 
 
 def _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init, x):
