@@ -535,3 +535,20 @@ def test_a_take_then_a_stand_goes_on_from_where_the_take_ends(bank):
     # blended: no joint turns more than 55 degrees from one frame to the next (69 unblended)
     step = Q.angle_between(out.rotations[1:], out.rotations[:-1])
     assert np.degrees(step).max() < 55.0
+
+
+@pytest.mark.parametrize("text", ["a person backs up slowly", "she steps back"])
+def test_stepping_legs_swing_the_arms_and_keep_the_legs_down(text):
+    # the decomposer's step keeps the arms idle (LGTM's table); told to hang beside stepping
+    # legs, both legs stuck out ahead in the air (both ankles 15 cm up: 0.27-0.75 of the frames)
+    from core.generate import compose
+    from core.skeleton import JOINT_INDEX as J
+    from core.text import vocabulary as V
+    assert decompose(text)["parts"]["left_arm"] == V.IDLE["left_arm"]
+    (period,) = compose.plan(Request(text=text).validated()[0])
+    assert period["parts"]["left_arm"] == period["parts"]["right_arm"] == compose.STEP_SWING
+    for seed in range(2):
+        (m,) = generate(Request(text=text, seconds=6.0, seed=seed))
+        assert m.meta["memory"]["played_backward"]
+        ankles = m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2]
+        assert (ankles - ankles.min(0)).min(1).max() < 0.15, (text, seed)

@@ -62,8 +62,26 @@ def _plan(request):
         # person juggles": the legs would juggle): the parts left unsaid stay idle then
         unknown = not typed and len(set(p["parts"].values())) == 1
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
-        out.append({"text": glob, "parts": parts, "weight": float(p["weight"])})
+        out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"])})
     return out
+
+
+# Stepping legs (the decomposer's step, "takes a few steps backward", its arms idle as LGTM's
+# decomposition has them) swing the arms the walk's way: told to hang, the network stuck both
+# legs out ahead in the air (both ankles 15 cm up: "a person backs up slowly" in 0.27-0.75 of
+# the frames, counted steps over the first second in 1 of 4; BENCHMARKS.md), and no bank take
+# answered them
+STEPPING = V.ACTIONS["step"]["moves"]["legs"].split("{")[0]
+STEP_SWING = V.ACTIONS["walk"]["also"]["arms"]
+
+
+def _stepping(parts, given):
+    """The parts with the idle arms of stepping legs told STEP_SWING, where not given."""
+    legs = (parts["left_leg"] or "", parts["right_leg"] or "")
+    if not all(t.startswith(STEPPING) for t in legs) or _gait(parts) != "walk":
+        return parts
+    return {k: STEP_SWING if k in ARMS and k not in given and t == V.IDLE[k] else t
+            for k, t in parts.items()}
 
 
 # A raise is one up-and-down in the data (its clips: median 2.55 s, nine in ten under 4.4 s),
@@ -400,12 +418,7 @@ def counted_steps(request, periods):
     marked = []
     for p in periods:
         n = said_steps(p["parts"]["left_leg"]) or said_steps(p["parts"]["right_leg"])
-        gait = _gait(p["parts"]) if n is not None else None
-        if gait is not None:    # arms told to hang on stepping legs: both legs stuck out ahead
-            swing = V.ACTIONS[gait]["also"]["arms"]     # in the air for 1 s in 3 of 3 seeds
-            p = dict(p, steps=n, parts={k: swing if k in ARMS and t == V.IDLE[k] else t
-                                        for k, t in p["parts"].items()})
-        marked.append(p)
+        marked.append(dict(p, steps=n) if n is not None and _gait(p["parts"]) else p)
     need = {k: t for k, t in enumerate(map(step_seconds, marked)) if t is not None}
     if len(marked) == 1 and need and request.seconds - need[0] >= STAND_AFTER_SECONDS:
         stand = _standing(marked[0], style_of(request))
