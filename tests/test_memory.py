@@ -65,7 +65,7 @@ def test_a_wave_on_a_gait_starts_from_a_gait_with_a_waving_clips_arms(bank, text
 @pytest.mark.parametrize("text", [
     "a person walks forward with both hands raised",           # a raise lasts 2 s, not 6
     "a person walks forward, then waves the left hand",        # two periods
-    "a person walks sideways to the left",                     # no such clip
+    "a person claps",                                          # no such clip
     "a person runs forward happily"])                          # no happy run in the data
 def test_what_no_clip_answers_starts_from_noise(text):
     assert started(text, seconds=4.0) == [None]
@@ -363,9 +363,9 @@ def test_the_bench_ablation_never_starts_from_the_bank():
     as_rendered = adapters.diffusion_as_rendered(task)
     assert as_rendered.meta["memory"] is not None
     assert not np.array_equal(as_rendered.rotations, adapters.diffusion(task).rotations)
-    sideways = {"text": "a person walks sideways to the left", "seconds": 2.0}
-    assert np.array_equal(adapters.diffusion_as_rendered(sideways).rotations,
-                          adapters.diffusion(sideways).rotations)
+    clap = {"text": "a person claps", "seconds": 2.0}
+    assert np.array_equal(adapters.diffusion_as_rendered(clap).rotations,
+                          adapters.diffusion(clap).rotations)
 
 
 def _wrists_over_pelvis(m):
@@ -485,7 +485,7 @@ def test_the_command_line_says_which_clip_it_started_from(tmp_path):
                                "--seconds", "2", *more, "--out", str(tmp_path / "m.npz")],
                               cwd=ROOT, capture_output=True, text=True, check=True).stdout
     assert "; started from dataset-" in run("a tired man walks forward")
-    assert "started from" not in run("a person walks sideways to the left")
+    assert "started from" not in run("a person claps")
     assert "started from" in run("a person raises the left hand", "--style", "any",
                                  "--seconds", "6")              # the last --seconds counts
 
@@ -552,3 +552,17 @@ def test_stepping_legs_swing_the_arms_and_keep_the_legs_down(text):
         assert m.meta["memory"]["played_backward"]
         ankles = m.positions()[:, [J["left_ankle"], J["right_ankle"]], 2]
         assert (ankles - ankles.min(0)).min(1).max() < 0.15, (text, seed)
+
+
+@pytest.mark.parametrize("text,way", [("a person walks sideways to the left", "left"),
+                                      ("he sidesteps to the right", "right"),
+                                      ("She sidesteps to her left.", "left")])
+def test_a_sideways_walk_starts_from_the_datas_sideways_take_that_way(text, way):
+    # its words match no take's (0.75 against MIN_MATCH): from noise the legs read "other"
+    for seed in range(2):
+        (m,) = generate(Request(text=text, seconds=5.0, seed=seed))
+        got = m.meta["memory"]
+        content = "walk-left" if ("walk-left" in got["file"]) != got["mirrored"] else "walk-right"
+        assert content == f"walk-{way}", (text, seed, got)
+        went = m.root_translation[-1, 0] - m.root_translation[0, 0]
+        assert went == pytest.approx(4.5 if way == "left" else -4.5)    # the character's side

@@ -610,7 +610,8 @@ def said_distance(text):
 
 
 def _words(text):
-    return set((text or "").lower().replace(",", " ").split())
+    """The text's words, lower case, without punctuation ("to her left." -> "left")."""
+    return set(re.findall(r"[a-z0-9']+", (text or "").lower()))
 
 
 def follows_body(part, text):
