@@ -813,3 +813,9 @@ def test_a_turn_said_after_a_gait_with_a_comma_is_the_gaits_turn_and_nouns_in_ed
     assert len(decompose("sprinting, full speed ahead")["periods"]) == 1
     assert decompose("backpedal quickly")["parts"]["left_leg"] == "walks backward quickly"
     assert decompose("walking w/ pride")["style"] == "proud"
+
+
+@pytest.mark.parametrize("text", ["someone walks away", "a man runs away", "walking away"])
+def test_going_away_goes_forward(text):
+    legs = decompose(text)["parts"]["left_leg"]
+    assert legs in ("walks forward", "runs forward"), legs

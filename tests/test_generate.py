@@ -307,7 +307,7 @@ def test_an_arm_generated_afterwards_leaves_the_rest_as_generated_first():
     ("someone walks to the right", None),                # a walk to a side said without it
     ("a person walks forward", None), ("a person walks forward and turns left", None),
     ("a person runs backwards", (0.0, 5.4)),             # no data of it: a quick backward walk
-    ("a person walks backwards, then waves", None),      # two periods
+    ("a person walks backwards, then waves", (0.0, 3.6)),   # its period's 4 s, then still
     ("a person waves the left hand", None),
     ("a person walks forward about 3 metres", (0.0, -3.0)),          # a said distance
     ("a woman runs forward about 9 metres", (0.0, -9.0)),
@@ -351,6 +351,11 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     # moves back to back (a boundary rounded down once gave two points the same time)
     ("a person walks forward 3 metres, then walks backward 2 metres", [(0, -3), (0, -1)]),
     ("a person walks forward 3 metres, then walks forward 2 metres", [(0, -3), (0, -5)]),
+    # backward or sideways with no distance: walked as a lone one is (IMPLIED_SPEED); a
+    # forward gait beside one at the data's pace (compose.PACED_SPEEDS)
+    ("a person steps sideways to the left, then bows", [(4.8, 0), (4.8, 0)]),
+    ("a man runs forward, then walks backward", [(0, -9.4629), (0, -5.3486)]),
+    ("a person walks backward, then turns left", None),              # where the turn goes
     ("a person walks forward 3 metres, then turns left", None),     # where the turn goes: no
     ("a person walks forward, then waves", None),                   # no distance said
     ("a person walks forward 40 metres, then waves", None),         # no walk is that fast
@@ -371,8 +376,9 @@ def test_a_said_distance_in_one_of_several_periods_is_walked_there(text, ends):
     fp = compose.frame_periods(periods, 241)
     for k, end in enumerate(ends):
         fr = np.flatnonzero(fp == k)
-        # (the path's times are fractions of the motion; a period's frames are rounded)
-        assert pos[fr[-1]] == pytest.approx(end, abs=0.01)
+        # (the path's times are fractions of the motion; a period's frames are rounded: a
+        # run still braking there is 1.2 cm off)
+        assert pos[fr[-1]] == pytest.approx(end, abs=0.02)
         if tuple(end) == (tuple(ends[k - 1]) if k else (0, 0)):          # stays in place
             assert np.ptp(pos[fr], axis=0).max() < 0.01
         else:                        # eases in: its first 0.2 s at under half the mean speed

@@ -503,10 +503,12 @@ def test_a_backward_walk_from_a_forward_walk_played_backward_keeps_its_feet_down
 
 @pytest.mark.parametrize("text,way", [("a person takes three steps forward", "walk"),
                                       ("step back a few steps", "backward"),
-                                      ("takes three steps to the right", "walk-right")])
+                                      ("takes three steps to the right", "walk-right"),
+                                      ("a person walks backward 2 metres, then stands still",
+                                       "backward")])
 def test_counted_steps_start_from_a_take_then_a_held_stand_and_keep_their_legs_down(text, way):
     # from noise both legs stuck out ahead, both ankles 0.3-0.4 m up over the first second
-    # (tools/step_check.py: in 1 of 4 motions)
+    # (tools/step_check.py: in 1 of 4 motions; the backward walk of 2 m: seed 0 of 4)
     from core.skeleton import JOINT_INDEX as J
     for seed in range(3):
         (m,) = generate(Request(text=text, seconds=6.0, seed=seed))

@@ -346,15 +346,17 @@ def implied_path(request, periods):
 
     One period: its legs walk (or run, forward) and its trajectory moves a said distance
     (DISTANCE_SPEEDS), or moves backward, or sideways to one side (the side may be only in the
-    sentence). Several periods ("walks forward 4 metres, then waves"): each one either stays in
-    place or moves straight with a said distance at a speed its gait has, and one moves; the
-    path holds still through the others and eases in and out of each move (MOVE_EASE)."""
+    sentence). Several periods ("walks forward 4 metres, then waves", "steps sideways to the
+    left, then bows"): each one either stays in place or moves straight, forward a said
+    distance at a speed its gait has, backward or sideways that or at IMPLIED_SPEED, and one
+    moves; the path holds still through the others and eases in and out of each move
+    (MOVE_EASE)."""
     if request.trajectory is not None or request.edit is not None or request.keyframes is not None:
         return None
     seconds = float(request.seconds)
     if len(periods) == 1:
         move = straight_move(periods[0])
-        if move is None:
+        if move is None or move[0] == "forward" and move[2] is None:   # the network's own walk
             return None
         way, gait, metres = move
         lo, hi = DISTANCE_SPEEDS[gait]
@@ -364,14 +366,21 @@ def implied_path(request, periods):
     w = np.array([p["weight"] for p in periods], dtype=np.float64)
     bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()])
     points, times, moved = [[0.0, 0.0]], [0.0], False
+    # beside a backward or sideways walk (which the network alone turns or stands), a forward
+    # gait with no said distance goes at the data's pace too ("runs forward, then sidesteps")
+    paced = any((straight_move(p) or ("forward",))[0] != "forward" for p in periods
+                if p["parts"].get("trajectory") != V.IDLE["trajectory"])
     for k, period in enumerate(periods):
         a, b = bounds[k], bounds[k + 1]
         if period["parts"].get("trajectory") == V.IDLE["trajectory"]:
             continue
         move = straight_move(period)
-        if move is None or move[2] is None:
+        if move is None or (move[2] is None and move[0] == "forward" and not paced):
             return None
         way, gait, metres = move
+        if metres is None:           # backward or sideways as a lone one is walked; forward
+            metres = (PACED_SPEEDS[gait] if way == "forward" else IMPLIED_SPEED) * (b - a) \
+                * seconds
         lo, hi = DISTANCE_SPEEDS[gait]
         if not lo <= metres / ((b - a) * seconds) <= hi:
             return None
@@ -399,6 +408,9 @@ def implied_path(request, periods):
 STEP_PACE = {"walk": (1.8, {"forward": 0.65, "backward": 0.45, "backwards": 0.45, "left": 0.55,
                             "right": 0.55}),
              "run": (2.4, {"forward": 1.15})}
+# m/s of a gait at STEP_PACE, forward
+PACED_SPEEDS = {g: per_second * lengths["forward"] for g, (per_second, lengths) in
+                STEP_PACE.items()}
 # the stand after the steps is its own period when it lasts this long; shorter, the steps
 # fill the request
 STAND_AFTER_SECONDS = 0.5
@@ -481,8 +493,9 @@ def _eased(metres, seconds, pieces=4):
 
 def straight_move(period):
     """(way, gait, metres or None) of a period whose trajectory moves straight one way
-    (IMPLIED_DIRECTIONS): forward with a said distance (or a said count of steps: STEP_PACE)
-    on walking or running legs, or backward or sideways walking; None otherwise."""
+    (IMPLIED_DIRECTIONS): forward on walking or running legs (metres: a said distance or a
+    said count of steps at STEP_PACE, else None), or backward or sideways walking; None
+    otherwise."""
     parts = period["parts"]
     said = _words(parts.get("trajectory"))
     legs = _words(parts.get("left_leg")) | _words(parts.get("right_leg"))
@@ -503,7 +516,7 @@ def straight_move(period):
     steps = period.get("steps") if metres is None and gait else None
     if steps is not None and ways[0] in STEP_PACE[gait][1]:
         metres = steps * STEP_PACE[gait][1][ways[0]]
-    if ways[0] == "forward" and (metres is None or gait is None or text & RETURN_WORDS):
+    if ways[0] == "forward" and (gait is None or text & RETURN_WORDS):
         return None
     if ways[0] != "forward" and gait != "walk":
         return None
@@ -709,6 +722,8 @@ def _as_trained(periods):
             continue
         walk, phrase = turn
         parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
+        for k in ARMS:      # the data's turning walk swings them (told to hang: _stepping)
+            parts[k] = walk[k] if parts[k] == V.IDLE[k] else parts[k]
         weight = p["weight"]
         prev = out[-1] if out else None
         if prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):

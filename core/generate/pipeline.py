@@ -127,8 +127,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
         req.trajectory["facing"], str) else 0.0       # a facing in degrees is the user's
     known, mask, origin, yaw, path = _constraints(req, L, n_out, fps_m, fps_out, turned)
     seeds = [req.seed + k for k in range(req.variations)]
-    starts = _memory_starts(req, periods, seeds, model, (n_out - 1) / fps_out) \
-        if init is None else None
+    starts = _memory_starts(req, periods, seeds, model, (n_out - 1) / fps_out,
+                            implied is not None) if init is None else None
     if starts is not None:
         strength = memory.STRENGTH
     x_init, span = None, (0.05, 0.95)
@@ -173,7 +173,7 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
     return out
 
 
-def _memory_starts(req, periods, seeds, model, seconds):
+def _memory_starts(req, periods, seeds, model, seconds, implied=False):
     """Clips of the model's motion bank to start from (core.generate.memory), one per seed,
     for a one-period request with no edit, keyframes or loop that one clip (or a gait with a
     standing clip's arms) answers, along a path only a forward gait, or a body told only to
@@ -187,7 +187,7 @@ def _memory_starts(req, periods, seeds, model, seconds):
         return None
     said = (req.text or "") + "".join(f"|{p}={t}" for p, t in sorted(req.parts.items()))
     if len(periods) == 2:
-        return _steps_starts(bank, req, periods, seeds, seconds, said)
+        return _move_starts(bank, req, periods, seeds, seconds, said) if implied else None
     if req.trajectory is not None:       # the path says the distance: a clip need not
         periods = compose.unsaid_distances(periods)
     style, along = compose.style_of(req), req.trajectory is not None
@@ -225,16 +225,16 @@ SIDEWAYS_TAKES = {compose.WAY_FACING[w]: STEP_TAKES[w] for w in ("left", "right"
 LEG_TEXTS = ("left_leg", "right_leg", "trajectory")   # the parts a gait's take is chosen by
 
 
-def _steps_starts(bank, req, periods, seeds, seconds, said):
-    """Starts for a counted walk and the stand after it (compose.counted_steps): the gait's
-    take over the steps' time, then a held standing pose (memory.then_stand), or a standing
-    take where the stand does something (a wave goes on); None for any other two periods or
-    where the bank has neither.
-    (From noise, both legs stuck out ahead in the air over the first second in a quarter of
-    the motions: tools/step_check.py.)"""
+def _move_starts(bank, req, periods, seeds, seconds, said):
+    """Starts for a straight move along its implied path and a stand after it (counted steps,
+    compose.counted_steps; a said distance; a walk backward or sideways, then an arm action):
+    the gait's take over the move's time, then a held standing pose (memory.then_stand), or
+    a standing take where the stand does something (a wave goes on); None for any other two
+    periods or where the bank has neither. (From noise, both legs stuck out ahead in the air
+    over the first second in a quarter of the counted steps: tools/step_check.py.)"""
     walk, stand = periods
     move = compose.straight_move(walk)
-    if walk.get("steps") is None or move is None:
+    if move is None or any(stand["parts"][k] != IDLE[k] for k in LEG_TEXTS):
         return None
     way, gait, _ = move
     content = "run" if gait == "run" else STEP_TAKES[way]
