@@ -423,7 +423,11 @@ def test_a_said_distance_is_read_as_typed(text, metres):
 @pytest.mark.parametrize("text, steps", [
     ("takes three steps forward", 3.0), ("walks 5 paces.", 5.0), ("a couple of steps", 2.0),
     ("a single step back", 1.0), ("step back a few steps", 3.0), ("takes a step", 1.0),
-    ("walks with heavy steps", None), ("steps forward", None), ("walks forward", None)])
+    ("walks with heavy steps", None), ("steps forward", None), ("walks forward", None),
+    ("takes two small steps back", 2.0), ("half a step", 0.5), ("takes 0 steps", None),
+    ("does a two step dance", None), ("walks up a few steps", None),      # a dance, stairs
+    ("she backs up a few steps", 3.0), ("walks up", None),
+    ("takes 3 steps.", 3.0)])
 def test_a_count_of_steps_is_read_as_typed(text, steps):
     from core.generate import compose
     assert compose.said_steps(text) == steps
@@ -464,6 +468,29 @@ def test_steps_the_words_do_not_count_or_that_fill_the_request_are_one_period(te
     from core.generate import compose
     req = Request(text=text, seconds=seconds).validated()[0]
     assert len(compose.plan(req)) == 1
+
+
+def test_counted_steps_one_after_another_are_each_timed_and_then_the_body_stands():
+    from core.generate import compose
+    req = Request(text="a person takes three steps forward and two steps back",
+                  seconds=10.0).validated()[0]
+    periods = compose.plan(req)
+    per_second = compose.STEP_PACE["walk"][0]
+    assert [p["weight"] for p in periods] == pytest.approx(
+        [3 / per_second + compose.MOVE_EASE, 2 / per_second + compose.MOVE_EASE,
+         10.0 - 5 / per_second - 2 * compose.MOVE_EASE])
+    assert periods[2]["parts"]["trajectory"] == V.IDLE["trajectory"]
+    lengths = compose.STEP_PACE["walk"][1]
+    end = compose.implied_path(req, periods)["points"][-1]
+    assert end == pytest.approx([0.0, -3 * lengths["forward"] + 2 * lengths["backward"]])
+
+
+@pytest.mark.parametrize("text", ["a person takes three steps diagonally to the left",
+                                  "a person does a two step dance"])
+def test_counted_steps_that_go_no_straight_way_or_are_no_walk_imply_no_path(text):
+    from core.generate import compose
+    req = Request(text=text, seconds=6.0).validated()[0]
+    assert compose.implied_path(req, compose.plan(req)) is None
 
 
 def test_a_count_of_steps_beside_another_period_times_the_steps():

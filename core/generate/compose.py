@@ -368,7 +368,7 @@ def implied_path(request, periods):
     points, times, moved = [[0.0, 0.0]], [0.0], False
     # beside a backward or sideways walk (which the network alone turns or stands), a forward
     # gait with no said distance goes at the data's pace too ("runs forward, then sidesteps")
-    paced = any((straight_move(p) or ("forward",))[0] != "forward" for p in periods
+    paced = any(_going(p) != "forward" for p in periods
                 if p["parts"].get("trajectory") != V.IDLE["trajectory"])
     for k, period in enumerate(periods):
         a, b = bounds[k], bounds[k + 1]
@@ -418,27 +418,28 @@ STAND_AFTER_SECONDS = 0.5
 
 def counted_steps(request, periods):
     """The periods of a free request (no path, edit, keyframes or loop) whose words count
-    steps, each period whose legs count them marked {"steps": n} and timed to take them at
-    STEP_PACE (step_seconds), the others sharing the rest of the request by their weights; a
-    lone counted period followed by a standing copy of it (legs and ground still, arms as they
-    were). Where the rest is too short for the others, only marked (its path then walks the
-    count over the period as the text times it)."""
+    steps: each period whose legs count them (and do nothing else) marked {"steps": n} and
+    timed to take them at STEP_PACE (step_seconds), the others sharing the rest of the request
+    by their weights; where every period counts, a standing copy of the last (legs and ground
+    still, arms as they were) after them. Where the rest is too short for the others, only
+    marked (its path then walks the count over the period as the text times it)."""
     said = " ".join([request.text or ""] + [t for t in request.parts.values() if t])
     if (request.trajectory is not None or request.edit is not None
             or request.keyframes is not None or request.loop or said_steps(said) is None):
         return periods
     marked = []
     for p in periods:
-        n = said_steps(p["parts"]["left_leg"]) or said_steps(p["parts"]["right_leg"])
+        legs = p["parts"]["left_leg"] or ""
+        n = said_steps(legs) if " and " not in legs else None    # not "... and dances"
         marked.append(dict(p, steps=n) if n is not None and _gait(p["parts"]) else p)
     need = {k: t for k, t in enumerate(map(step_seconds, marked)) if t is not None}
-    if len(marked) == 1 and need and request.seconds - need[0] >= STAND_AFTER_SECONDS:
-        stand = _standing(marked[0], style_of(request))
-        stand["parts"]["trajectory"] = V.IDLE["trajectory"]
-        marked.append(stand)
-    others = [k for k in range(len(marked)) if k not in need]
+    if not need:
+        return marked
     rest = request.seconds - sum(need.values())
-    if not need or not others or rest < STAND_AFTER_SECONDS * len(others):
+    if len(need) == len(marked) and rest >= STAND_AFTER_SECONDS:
+        marked.append(_standing(marked[-1], style_of(request)))
+    others = [k for k in range(len(marked)) if k not in need]
+    if others and rest < STAND_AFTER_SECONDS * len(others):
         return marked
     w = sum(marked[k]["weight"] for k in others)
     return [dict(p, weight=need[k] if k in need else p["weight"] / w * rest)
@@ -457,20 +458,34 @@ def step_seconds(period):
     return period["steps"] / STEP_PACE[gait][0] + MOVE_EASE
 
 
+# words between a count and its steps that size them ("two small steps"), and words before
+# a count that make the steps stairs ("walks up a few steps"; "backs up a few steps" walks)
+STEP_SIZES = {"small", "little", "tiny", "big", "large", "long", "short", "quick", "slow",
+              "careful", "heavy", "light", "giant", "huge", "baby"}
+STAIRS = {"up", "down", "on", "onto"}
+
+
 def said_steps(text):
-    """Steps a text counts ("three steps", "5 paces", "a couple of steps", "a step"), or
-    None: the number right before the first of V.STEP_NOUNS that has one ("step back a few
-    steps")."""
-    words = [w.rstrip(".") for w in re.sub(r"[^a-z0-9. ]", " ", (text or "").lower()).split()]
+    """Steps a text counts ("three steps", "5 paces", "a couple of small steps", "a step"), or
+    None: a number right before one of V.STEP_NOUNS (or one STEP_SIZES word before it), plural
+    past one ("a two step dance" counts none), not after STAIRS; the first such."""
+    words = re.findall(r"\d+(?:\.\d+)?|[a-z]+", (text or "").lower())
     for k, w in enumerate(words):
         if w not in V.STEP_NOUNS:
             continue
+        end = k - 1 if k and words[k - 1] in STEP_SIZES else k
         for n in (3, 2, 1):
-            number = " ".join(words[max(0, k - n):k]) if k >= n else None
-            if number in V.NUMBERS:
-                return float(V.NUMBERS[number])
-            if n == 1 and number and re.fullmatch(r"\d+(\.\d+)?", number):
-                return float(number)
+            number = " ".join(words[end - n:end]) if end >= n else None
+            value = V.NUMBERS.get(number) if number else None
+            if value is None and n == 1 and number and re.fullmatch(r"[\d.]+", number):
+                value = float(number)
+            if value is None:
+                continue
+            before = words[max(0, end - n - 2):end - n]     # "walks up", not "backs up"
+            stairs = before[-1:] and before[-1] in STAIRS and not before[0].startswith("back")
+            if value > 0 and (value > 1) == w.endswith("s") and not stairs:
+                return float(value)
+            break
     return None
 
 
@@ -509,7 +524,7 @@ def straight_move(period):
     # say it, came out further from the real clips with the path than without (BENCHMARKS.md)
     # (counted steps to one side are side steps: "takes three steps to the right")
     if len(ways) != 1 or (ways[0] in ("left", "right") and not text & SIDEWAYS
-                          and period.get("steps") is None):
+                          and (period.get("steps") is None or "diagonally" in text)):
         return None
     gait = _gait(parts)
     metres = said_distance(parts.get("trajectory"))
@@ -523,6 +538,11 @@ def straight_move(period):
     return ways[0], gait, metres
 
 
+def _going(period):
+    """The way a period's gait goes straight (straight_move), else "forward"."""
+    return (straight_move(period) or ("forward",))[0]
+
+
 # The chest's angle from the way the body goes, for a gait said another way than forward: along
 # a path, "walks backwards" backs along it and "walks sideways to the left" leads with the
 # left side (facing "path" alone turned them into forward walks: the legs read "walk").
@@ -532,7 +552,7 @@ WAY_FACING = {"backward": np.pi, "backwards": np.pi, "left": -np.pi / 2, "right"
 def path_turned(periods):
     """Radians to add to the headings a path gives (core.trajectory.sample_path): WAY_FACING
     of the one way every moving period's gait goes (straight_move), else 0."""
-    ways = {(straight_move(p) or ("forward",))[0] for p in periods
+    ways = {_going(p) for p in periods
             if p["parts"].get("trajectory") != V.IDLE["trajectory"]}
     return WAY_FACING.get(ways.pop(), 0.0) if len(ways) == 1 else 0.0
 

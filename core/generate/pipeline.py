@@ -203,11 +203,13 @@ def _memory_starts(req, periods, seeds, model, seconds, implied=False):
         # in 2 of 8 seeds; from the data's few backward takes, slide 8.1 cm/s)
         starts = bank.starts(forward, style, seeds, seconds, said, forward=True)
         starts = starts and [memory.played_backward(m) for m in starts]
-    elif forward is not None and turned in SIDEWAYS_TAKES:
-        # a sideways walk: the data's sideways take, by the way (its words matched no take's:
-        # 0.75 against MIN_MATCH; from noise the legs read "other" or "stand")
+    elif forward is not None and implied and turned in SIDEWAYS_TAKES:
+        # a sideways walk along its implied path: the data's walk to that side (its words
+        # matched no take's: 0.75 against MIN_MATCH; from noise the legs read "other" or
+        # "stand" in 5 of 28). The take walks with the body turned toward its way; started
+        # facing forward, the network, shown the sideways path, steps it sideways
         legs = content_parts(SIDEWAYS_TAKES[turned])
-        starts = bank.starts(dict(periods[0]["parts"], **{k: legs[k] for k in LEG_TEXTS}),
+        starts = bank.starts(dict(periods[0]["parts"], **{k: legs[k] for k in compose.LEGS}),
                              style, seeds, seconds, said)
     elif starts is None and not along and compose.stands_idle(periods[0]):
         # nothing to do: from noise an arm rose to the head in 2 of 4 seeds ("a person stands
@@ -216,13 +218,12 @@ def _memory_starts(req, periods, seeds, model, seconds, implied=False):
     return starts
 
 
-# the data's content a counted walk starts from, by the way it goes (backward: the forward
-# walk's take played backward, as for a lone backward walk), and a sideways walk by the angle
-# its chest is turned from its path (compose.WAY_FACING)
+# the data's content a straight move starts from, by the way it goes (backward: the forward
+# walk's take played backward, as for a lone backward walk; to a side: the data's walk that
+# way), and a sideways walk by the angle its chest is turned from its path (WAY_FACING)
 STEP_TAKES = {"forward": "walk", "backward": "walk", "backwards": "walk", "left": "walk-left",
               "right": "walk-right"}
 SIDEWAYS_TAKES = {compose.WAY_FACING[w]: STEP_TAKES[w] for w in ("left", "right")}
-LEG_TEXTS = ("left_leg", "right_leg", "trajectory")   # the parts a gait's take is chosen by
 
 
 def _move_starts(bank, req, periods, seeds, seconds, said):
@@ -234,12 +235,12 @@ def _move_starts(bank, req, periods, seeds, seconds, said):
     over the first second in a quarter of the counted steps: tools/step_check.py.)"""
     walk, stand = periods
     move = compose.straight_move(walk)
-    if move is None or any(stand["parts"][k] != IDLE[k] for k in LEG_TEXTS):
+    if move is None or any(stand["parts"][k] != IDLE[k] for k in compose.LEGS):
         return None
     way, gait, _ = move
     content = "run" if gait == "run" else STEP_TAKES[way]
     legs = content_parts(content)
-    parts = dict(walk["parts"], **{k: legs[k] for k in LEG_TEXTS})
+    parts = dict(walk["parts"], **{k: legs[k] for k in compose.LEGS})
     t = seconds * walk["weight"] / (walk["weight"] + stand["weight"])
     style = compose.style_of(req)
     first = bank.starts(parts, style, seeds, t, said, forward=content in ("walk", "run"))

@@ -686,6 +686,11 @@ def _modifiers(a, toks, prv, nxt, blocked):
             used.update(range(j, j + n))
             j += n
             continue
+        if n and a.direction == "away" and d != "away":
+            a.direction = d         # "walks away backwards": the way beats "away"
+            used.update(range(j, j + n))
+            j += n
+            continue
         if n and d == "sideways" and a.direction in ("to the left", "to the right"):
             a.direction = d         # "moves to his left sideways": the side stays in the text
             used.update(range(j, j + n))
@@ -769,6 +774,8 @@ def _action_texts(a):
         # the way said before it, or forward; as the place, the legs' texts matched no clip
         # and the network stood or walked backward (phrasing set D)
         direction = (direction or "").removesuffix(a.path).strip() or "forward"
+    if direction == "away" and a.action in V.TRAVELS:
+        direction = "forward"           # "walks away": off, the way the body faces
     if direction:
         direction = V.one_side(direction, a.side or spec.get("side"))
     if a.action == "turn":

@@ -418,7 +418,7 @@ DIRECTIONS = {
     "back and forth": "back and forth", "up and down": "up and down",
     "around": "around", "up": "up", "upward": "up", "upwards": "up", "down": "down",
     "downward": "down", "in place": "in place", "on the spot": "in place",
-    "away": "forward",            # "walks away": off, the way the body faces
+    "away": "away",
 }
 
 # Turning: words after "turn" -> turn text.
