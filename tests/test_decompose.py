@@ -819,3 +819,8 @@ def test_a_turn_said_after_a_gait_with_a_comma_is_the_gaits_turn_and_nouns_in_ed
 def test_going_away_goes_forward(text):
     legs = decompose(text)["parts"]["left_leg"]
     assert legs in ("walks forward", "runs forward"), legs
+
+
+def test_a_count_of_sized_steps_is_read():
+    assert decompose("a person takes two small steps backward")["parts"]["left_leg"] == \
+        "takes two steps backward"

@@ -458,22 +458,20 @@ def step_seconds(period):
     return period["steps"] / STEP_PACE[gait][0] + MOVE_EASE
 
 
-# words between a count and its steps that size them ("two small steps"), and words before
-# a count that make the steps stairs ("walks up a few steps"; "backs up a few steps" walks)
-STEP_SIZES = {"small", "little", "tiny", "big", "large", "long", "short", "quick", "slow",
-              "careful", "heavy", "light", "giant", "huge", "baby"}
+# words before a count that make the steps stairs ("walks up a few steps"; "backs up a few
+# steps" walks)
 STAIRS = {"up", "down", "on", "onto"}
 
 
 def said_steps(text):
     """Steps a text counts ("three steps", "5 paces", "a couple of small steps", "a step"), or
-    None: a number right before one of V.STEP_NOUNS (or one STEP_SIZES word before it), plural
+    None: a number right before one of V.STEP_NOUNS (or one V.STEP_SIZES word before it), plural
     past one ("a two step dance" counts none), not after STAIRS; the first such."""
     words = re.findall(r"\d+(?:\.\d+)?|[a-z]+", (text or "").lower())
     for k, w in enumerate(words):
         if w not in V.STEP_NOUNS:
             continue
-        end = k - 1 if k and words[k - 1] in STEP_SIZES else k
+        end = k - 1 if k and words[k - 1] in V.STEP_SIZES else k
         for n in (3, 2, 1):
             number = " ".join(words[end - n:end]) if end >= n else None
             value = V.NUMBERS.get(number) if number else None

@@ -726,6 +726,9 @@ def _modifiers(a, toks, prv, nxt, blocked):
         if value is not None and j + n < len(words):
             taken = j + n - 1
             unit = words[j + n]
+            if unit in V.STEP_SIZES and words[j + n + 1:j + n + 2] and \
+                    words[j + n + 1] in V.STEP_NOUNS:
+                unit = words[j + n + 1]                 # "two small steps"
             lead = "about " if j > 0 and words[j - 1] in V.APPROXIMATE_WORDS else ""
             num = f"{value:g}"
             if unit in V.DISTANCE_UNITS and not V.sized(words, j, j + n):   # "a 2 m pole"

@@ -638,6 +638,9 @@ DISTANCE_UNITS = {"metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0, "m":
                   "kilometre": 1000.0, "kilometer": 1000.0, "km": 1000.0, "feet": 0.3048,
                   "foot": 0.3048, "ft": 0.3048, "yard": 0.9144, "yards": 0.9144}
 STEP_NOUNS = ("step", "steps", "pace", "paces")
+# words between a count and its steps that size them ("two small steps")
+STEP_SIZES = {"small", "little", "tiny", "big", "large", "long", "short", "quick", "slow",
+              "careful", "heavy", "light", "giant", "huge", "baby"}
 # "looks very tired": words between a linking "look" and the style it says
 DEGREE_WORDS = {"very", "so", "quite", "rather", "really", "pretty", "somewhat", "extremely",
                 "a", "bit", "little", "kind", "sort", "of", "slightly", "truly", "fairly"}
