@@ -67,18 +67,20 @@ def _plan(request):
 
 
 # Stepping legs (the decomposer's step, "takes a few steps backward", its arms idle as LGTM's
-# decomposition has them) swing the arms the walk's way: told to hang, the network stuck both
-# legs out ahead in the air (both ankles 15 cm up: "a person backs up slowly" in 0.27-0.75 of
-# the frames, counted steps over the first second in 1 of 4; BENCHMARKS.md), and no bank take
-# answered them
+# decomposition has them) and the data's turning walk said for a turn swing the arms the
+# walk's way: told to hang, the network stuck both legs out ahead in the air (both ankles
+# 15 cm up: "a person backs up slowly" in 0.27-0.75 of the frames, counted steps over the
+# first second in 1 of 4; BENCHMARKS.md), and no bank take answered them
 STEPPING = V.ACTIONS["step"]["moves"]["legs"].split("{")[0]
 STEP_SWING = V.ACTIONS["walk"]["also"]["arms"]
 
 
 def _stepping(parts, given):
-    """The parts with the idle arms of stepping legs told STEP_SWING, where not given."""
+    """The parts with the idle arms of stepping or turning legs (_as_trained's) told
+    STEP_SWING, where not given."""
     legs = (parts["left_leg"] or "", parts["right_leg"] or "")
-    if not all(t.startswith(STEPPING) for t in legs) or _gait(parts) != "walk":
+    turning = {walk["left_leg"] for _, walk, _ in TURNS}
+    if not all(t.startswith(STEPPING) or t in turning for t in legs) or _gait(parts) != "walk":
         return parts
     return {k: STEP_SWING if k in ARMS and k not in given and t == V.IDLE[k] else t
             for k, t in parts.items()}
@@ -740,8 +742,6 @@ def _as_trained(periods):
             continue
         walk, phrase = turn
         parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
-        for k in ARMS:      # the data's turning walk swings them (told to hang: _stepping)
-            parts[k] = walk[k] if parts[k] == V.IDLE[k] else parts[k]
         weight = p["weight"]
         prev = out[-1] if out else None
         if prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):

@@ -208,9 +208,8 @@ def _memory_starts(req, periods, seeds, model, seconds, implied=False):
         # matched no take's: 0.75 against MIN_MATCH; from noise the legs read "other" or
         # "stand" in 5 of 28). The take walks with the body turned toward its way; started
         # facing forward, the network, shown the sideways path, steps it sideways
-        legs = content_parts(SIDEWAYS_TAKES[turned])
-        starts = bank.starts(dict(periods[0]["parts"], **{k: legs[k] for k in compose.LEGS}),
-                             style, seeds, seconds, said)
+        starts = bank.starts(_gait_of(periods[0]["parts"], SIDEWAYS_TAKES[turned]), style,
+                             seeds, seconds, said)
     elif starts is None and not along and compose.stands_idle(periods[0]):
         # nothing to do: from noise an arm rose to the head in 2 of 4 seeds ("a person stands
         # still"), in 4 of 4 for "idle standing pose, arms relaxed at the sides"
@@ -226,6 +225,12 @@ STEP_TAKES = {"forward": "walk", "backward": "walk", "backwards": "walk", "left"
 SIDEWAYS_TAKES = {compose.WAY_FACING[w]: STEP_TAKES[w] for w in ("left", "right")}
 
 
+def _gait_of(parts, content):
+    """The part texts with the legs and trajectory of a data content's ("walk-left")."""
+    said = content_parts(content)
+    return dict(parts, **{k: said[k] for k in compose.LEGS})
+
+
 def _move_starts(bank, req, periods, seeds, seconds, said):
     """Starts for a straight move along its implied path and a stand after it (counted steps,
     compose.counted_steps; a said distance; a walk backward or sideways, then an arm action):
@@ -239,8 +244,7 @@ def _move_starts(bank, req, periods, seeds, seconds, said):
         return None
     way, gait, _ = move
     content = "run" if gait == "run" else STEP_TAKES[way]
-    legs = content_parts(content)
-    parts = dict(walk["parts"], **{k: legs[k] for k in compose.LEGS})
+    parts = _gait_of(walk["parts"], content)
     t = seconds * walk["weight"] / (walk["weight"] + stand["weight"])
     style = compose.style_of(req)
     first = bank.starts(parts, style, seeds, t, said, forward=content in ("walk", "run"))
