@@ -166,6 +166,49 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
         assert sign * (h[-1] - h[0]) > np.radians(60)     # was a right turn half the time
 
 
+@pytest.mark.parametrize("text, turns", [
+    ("walk forward, turn left, then keep walking", [0, 90, 0]),
+    ("turn right. walk forward. wave with the right hand.", [-90, 0, 0]),
+    ("a person runs forward, then turns right, then bows", [0, -90, 0])])
+def test_a_turn_beside_other_periods_turns_on_its_own_frames(text, turns):
+    from core.analysis import heading
+    m = gen(text=text, seconds=8.0)[0]
+    periods = m.meta["periods"]
+    assert len(periods) == 3                     # the walk before the turn is not merged
+    assert m.meta["implied_path"]["facing"] == "path"
+    h = np.degrees(np.unwrap(heading(m.positions())))
+    fp = compose.frame_periods(periods, m.num_frames)
+    for k, want in enumerate(turns):
+        own = np.flatnonzero(fp == k)
+        assert h[own[-1]] - h[own[0]] == pytest.approx(want, abs=25), k
+    # it stands through a standing period (after its first 0.2 s: the brake's last path
+    # point) and goes through the others
+    step = np.linalg.norm(np.diff(m.root_translation[:, :2], axis=0), axis=-1) * m.fps
+    for k, p in enumerate(periods):
+        moving = step[np.flatnonzero(fp[:-1] == k)][int(0.2 * m.fps):]
+        still = p["parts"]["trajectory"] == V.IDLE["trajectory"]
+        assert (moving.max() < 0.05) if still else (np.median(moving) > 0.8), k
+
+
+def test_a_turning_path_eases_between_its_periods_and_walks_a_said_distance():
+    req = Request(text="walks forward 4 metres, then turns left, then walks", seconds=9.0)
+    req = req.validated()[0]
+    periods = compose.plan(req)
+    path = compose.implied_path(req, periods)
+    assert path == compose.turning_path(req, periods)
+    p, t = np.array(path["points"]), np.array(path["times"]) * req.seconds
+    v = np.linalg.norm(np.diff(p, axis=0), axis=-1) / np.diff(t)
+    assert v[0] < 0.5 and v[-1] < 0.5               # from and to standing
+    assert np.abs(np.diff(v)).max() < 0.5           # no jump between the periods
+    first = t < req.seconds * periods[0]["weight"] / sum(q["weight"] for q in periods)
+    assert np.linalg.norm(p[first][-1] - p[0]) == pytest.approx(4.0, abs=0.15)
+    # a turn beside a backward walk, or a path, edit or loop asked: no turning path
+    for other in (dict(text="walks backward, then turns left"),
+                  dict(text="walks forward, then turns left, then waves", loop=True)):
+        r = Request(seconds=6.0, **other).validated()[0]
+        assert compose.turning_path(r, compose.plan(r)) is None
+
+
 @pytest.mark.parametrize("parts, said", [
     ({"left_arm": "lifts the arm up high"}, {"left_arm": "lifts the left arm up high"}),
     ({"left_arm": "waves"}, {"left_arm": "waves with the left hand"}),
@@ -356,7 +399,6 @@ def test_a_said_distance_is_walked(text, seconds, metres):
     ("a person steps sideways to the left, then bows", [(4.8, 0), (4.8, 0)]),
     ("a man runs forward, then walks backward", [(0, -9.4629), (0, -5.3486)]),
     ("a person walks backward, then turns left", None),              # where the turn goes
-    ("a person walks forward 3 metres, then turns left", None),     # where the turn goes: no
     ("a person walks forward, then waves", None),                   # no distance said
     ("a person walks forward 40 metres, then waves", None),         # no walk is that fast
     ("a person waves, then claps", None)])

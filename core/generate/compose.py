@@ -53,6 +53,10 @@ def _plan(request):
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
     d = decompose(text, style=said)
     periods = _as_trained(d["periods"])
+    # a walk and its turn alone stay the data's one turning walk (its takes start them); a
+    # turn beside other periods too is walked on its own frames, along its path
+    if len(periods) > 1 and turning_path(request, _as_trained(d["periods"], merge=False)):
+        periods = _as_trained(d["periods"], merge=False)
     style = d.get("style")
     out = []
     for p in periods:
@@ -365,6 +369,9 @@ def implied_path(request, periods):
         if metres is not None and not lo <= metres / seconds <= hi:
             return None if way == "forward" else _straight(way, IMPLIED_SPEED * seconds)
         return _straight(way, metres if metres is not None else IMPLIED_SPEED * seconds)
+    turning = turning_path(request, periods)
+    if turning is not None:
+        return turning
     w = np.array([p["weight"] for p in periods], dtype=np.float64)
     bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()])
     points, times, moved = [[0.0, 0.0]], [0.0], False
@@ -399,6 +406,80 @@ def implied_path(request, periods):
         points.append(list(points[-1]))
         times.append(1.0)
     return {"points": points, "times": times, "facing": 0.0}
+
+
+# A turn beside other periods ("walks forward, turns left, then keeps walking", "turns right,
+# then walks forward, then waves") is walked along a path that curves TURN_DEGREES over the
+# turn's period, smoothly, at the data's walking pace; the periods of a forward gait beside it
+# go straight at their pace, standing periods stand. Told only the texts, the network turned
+# through the walks around a turn too (tools/sequence_check.py: 8 of 28 misses), or its
+# walk before the turn was merged into the data's one turning walk (a walk, a turn over 1.55 s
+# and a walk again: the training split's walk-turns, median 5.3 s, 93 degrees, 1.14 m/s).
+TURN_DEGREES = {"left": 90.0, "right": -90.0}      # + turns toward the character's left
+PATH_STEP = 0.1                                     # seconds between a turning path's points
+
+
+def _turn_side(period):
+    """ "left" or "right" where a period is the data's walk-turn (_as_trained's), else None."""
+    return next((side for (_, walk, _), side in zip(TURNS, ("left", "right"))
+                 if period["parts"].get("trajectory") == walk["trajectory"]), None)
+
+
+def turning_path(request, periods):
+    """The path (contract trajectory JSON, facing the path) of a free request of several
+    periods, one of them a turn (_turn_side) and every other one standing or going forward
+    on walking or running legs (straight_move), or None."""
+    if (request.trajectory is not None or request.edit is not None
+            or request.keyframes is not None or request.loop or len(periods) < 2):
+        return None
+    kinds = []
+    for p in periods:
+        side = _turn_side(p)
+        if p["parts"].get("trajectory") == V.IDLE["trajectory"]:
+            kinds.append(None)
+            continue
+        move = straight_move(p) if side is None else ("forward", "walk", None)
+        if move is None or move[0] != "forward":
+            return None
+        kinds.append((side, PACED_SPEEDS[move[1]], move[2]))
+    if not any(k and k[0] for k in kinds):
+        return None
+    seconds = float(request.seconds)
+    w = np.array([p["weight"] for p in periods], dtype=np.float64)
+    bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) * seconds
+    t = np.arange(0.0, seconds + 1e-9, PATH_STEP)
+    k = np.minimum(np.searchsorted(bounds, t, side="right") - 1, len(periods) - 1)
+    moving = np.array([kinds[i] is not None for i in k])
+    speed = np.array([kinds[i][1] if kinds[i] else 0.0 for i in k])
+    speed = _ramped(speed, moving)
+    for i, kind in enumerate(kinds):                # a said distance is walked in its period
+        if kind and kind[2] is not None:
+            speed[k == i] *= kind[2] / max(speed[k == i].sum() * PATH_STEP, 1e-9)
+    angle = np.full(len(t), -np.pi / 2)             # facing -Y
+    for i, kind in enumerate(kinds):
+        if kind and kind[0]:
+            f = np.clip((t - bounds[i]) / (bounds[i + 1] - bounds[i]), 0.0, 1.0)
+            angle += np.deg2rad(TURN_DEGREES[kind[0]]) * f * f * (3.0 - 2.0 * f)
+    step = speed[:-1, None] * np.diff(t)[:, None] * np.stack([np.cos(angle[:-1]),
+                                                              np.sin(angle[:-1])], -1)
+    points = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)])
+    return {"points": np.round(points, 4).tolist(), "times": np.round(t / seconds, 6).tolist(),
+            "facing": "path"}
+
+
+def _ramped(speed, moving):
+    """Per-sample speeds (PATH_STEP apart) eased from and to standing over MOVE_EASE at each
+    run of moving samples, and from one period's speed to the next's over MOVE_EASE."""
+    n = max(1, int(round(MOVE_EASE / PATH_STEP)))
+    kernel = np.ones(n) / n
+    out = np.convolve(np.pad(speed, n, mode="edge"), kernel, mode="same")[n:-n]
+    edges = np.flatnonzero(np.diff(np.r_[0, moving.astype(int), 0]))
+    for a, b in zip(edges[::2], edges[1::2]):        # each run [a, b)
+        r = max(1, min(n, (b - a) // 4))
+        ramp = np.minimum(1.0, (np.minimum(np.arange(b - a), np.arange(b - a)[::-1]) + 0.5) / r)
+        out[a:b] = speed[a:b] * ramp if np.ptp(speed[a:b]) == 0 else out[a:b] * ramp
+    out[~moving] = 0.0
+    return out
 
 
 # A said count of steps ("takes three steps forward", "steps back a few steps") is walked at
@@ -732,7 +813,9 @@ WALK = V.content_parts("walk")
 LEGS = ("left_leg", "right_leg", "trajectory")
 
 
-def _as_trained(periods):
+def _as_trained(periods, merge=True):
+    """The periods with a turn said as the data's walk-turn of its side; merge: a forward walk
+    just before it merged into it (the data's clips are that walk and its turn)."""
     out = []
     for p in periods:
         turn = next(((walk, phrase) for moves, walk, phrase in TURNS
@@ -744,7 +827,7 @@ def _as_trained(periods):
         parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
         weight = p["weight"]
         prev = out[-1] if out else None
-        if prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):
+        if merge and prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):
             parts.update({k: prev["parts"][k] for k in ("left_arm", "right_arm")})
             weight += out.pop()["weight"]
         out.append({"text": phrase, "parts": parts, "weight": weight, "said": True})
