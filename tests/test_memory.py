@@ -386,6 +386,35 @@ def test_a_body_told_to_stand_starts_from_a_held_standing_pose(text, style):
         assert _wrists_over_pelvis(m) < 0.0, (text, seed)
 
 
+def test_a_held_stand_sways_as_a_standing_take_does_with_its_arms_hanging(bank):
+    from core.skeleton import JOINT_INDEX as J
+    assert memory._back_and_forth(9, 4).tolist() == [0, 1, 2, 3, 2, 1, 0, 1, 2]
+    for seed in range(3):
+        (m,) = generate(Request(text="a person stands still", seconds=8.0, seed=seed))
+        assert m.meta["memory"]["held"]
+        p = m.positions()
+        speed = np.linalg.norm(np.diff(p, axis=0), axis=-1).mean() * m.fps
+        assert speed > 0.015, seed                    # held as one pose: 0.004-0.008 m/s
+        sway = np.ptp(p[:, J["pelvis"]], axis=0)
+        assert 0.005 < sway[:2].max() < 0.06 and sway[2] < 0.03, seed     # no step, no hop
+        assert _wrists_over_pelvis(m) < 0.0, seed
+    # the start: the take's pelvis and legs, its first pose's arms hanging in the world
+    (start,) = bank.held(None, [0], 8.0, "a person stands still")
+    lb = start.meta["memory"]
+    take = next(m for b, m in bank.clips if b["file"] == lb["file"]
+                and b["mirrored"] == lb["mirrored"])
+    n = take.num_frames
+    assert 2 < n < start.num_frames             # played forward, then backward
+    frames = memory._back_and_forth(start.num_frames, n)
+    assert np.array_equal(start.root_translation, take.root_translation[frames])
+    knee = J["left_knee"]
+    assert np.array_equal(start.rotations[:, knee], take.rotations[frames, knee])
+    arm = start.global_rotations()[:, J["left_shoulder"]]
+    assert np.allclose(np.abs(np.sum(arm * arm[:1], -1)), 1.0)
+    assert np.array_equal(start.rotations[:, J["head"]],
+                          np.repeat(take.rotations[:1, J["head"]], start.num_frames, 0))
+
+
 def _head_turn_deg(m):
     """The head's largest turn (neck and head, degrees) from its first frame's."""
     from core.skeleton import JOINT_INDEX as J

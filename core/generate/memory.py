@@ -43,8 +43,8 @@ import numpy as np
 from .. import quat as Q
 from ..dataset import mirror_labels
 from ..errors import MotionError
-from ..motion import Motion
-from ..skeleton import JOINT_INDEX, NUM_JOINTS, PARTS
+from ..motion import Motion, forward_rotations
+from ..skeleton import JOINT_INDEX, NUM_JOINTS, PARENTS, PART_INDICES, PARTS
 from ..text.captions import canonical_style, label_parts, style_of_label
 from ..text.schema import asks_any_style, style_name
 from ..text import vocabulary as V
@@ -74,6 +74,13 @@ LONGEST_CUT = 1.5      # a clip that does not loop lasts at most this many times
 SLOWEST = 1.25         # ... and is slowed to last the request by at most this factor
 STRAIGHT_DEG = 20.0    # a gait loops only if it turns less (a looped turn would zigzag)
 LABELS = ("dataset", "content", "style", "file")
+# A held stand is a standing take's body with its first pose's arms and head: held as one
+# pose, it was a statue (mean joint speed 0.006 m/s); the takes whose gesture is the arms'
+# alone stand with the data's sway beneath it. Not those that hop or shift a step (a tired
+# wave's pelvis went 10 cm).
+SWAY = np.array([0.04, 0.04, 0.03])   # metres the pelvis may go (x, y, up) in such a take
+HELD_JOINTS = [j for p in ("left_arm", "right_arm", "head") for j in PART_INDICES[p]]
+UPPER_ARMS = [JOINT_INDEX["left_shoulder"], JOINT_INDEX["right_shoulder"]]
 STOP_SECONDS = 0.5     # then_stand: a take's walk blended into the stand over this long
 FORWARD = "moves forward"  # the label trajectory text of the gaits a path may start from
 REBUILD = "python -m models.training.memory (make memory)"
@@ -199,23 +206,28 @@ class Memory(Index):
         return out
 
     def held(self, style, seeds, seconds, text=""):
-        """One Motion per seed, `seconds` long, that holds the first pose of a standing take of
-        `style` (as `starts`: None normal, V.ANY_STYLE any), its arms hanging; normal where the
-        bank has no such take of that style. The request's `text` and the seed pick the take,
-        as in `starts`."""
-        def hanging(style):
-            return [i for i in self._hanging if asks_any_style(style) or canonical_style(
+        """One Motion per seed, `seconds` long, that stands as a standing take of `style` (as
+        `starts`: None normal, V.ANY_STYLE any) stands, its arms hanging: the legs, pelvis and
+        spine of a take whose gesture is the arms' alone (_swaying), played back and forth,
+        with its first pose's arms, neck and head held; the first pose held where the style
+        has no such take; normal where the bank has no hanging take of the style. The
+        request's `text` and the seed pick the take, as in `starts`."""
+        def of_style(takes, style):
+            return [i for i in takes if asks_any_style(style) or canonical_style(
                 self.clips[i][0]) == canonical_style(style_name(style))]
-        pool = hanging(style) or hanging(None)
+        pool = (of_style(self._swaying, style) or of_style(self._hanging, style)
+                or of_style(self._swaying, None) or of_style(self._hanging, None))
         if not pool:
             return None
-        order = _text_rng(text).permutation(pool)
+        order = self._nearest(_text_rng(text).permutation(pool), seconds)   # the fewest turns back
         out = []
         for seed in seeds:
-            lb, m = self.clips[order[seed % len(order)]]
+            i = order[seed % len(order)]
+            lb, m = self.clips[i]
             n = int(np.ceil(seconds * m.fps - 1e-9)) + 1
-            out.append(Motion(m.fps, np.repeat(m.root_translation[:1], n, 0),
-                              np.repeat(m.rotations[:1], n, 0), m.offsets.copy(),
+            frames = _back_and_forth(n, m.num_frames if i in self._swaying else 1)
+            out.append(Motion(m.fps, m.root_translation[frames], _hanging_arms(
+                m.rotations[frames], m.rotations[0]), m.offsets.copy(),
                               {"memory": {"file": lb["file"], "mirrored": lb["mirrored"],
                                           "style": style_of_label(lb["style"]),
                                           "held": True}}))
@@ -225,6 +237,15 @@ class Memory(Index):
     def _hanging(self):
         """The standing takes whose first pose hangs both arms (found once: a pose each)."""
         return [i for i, (lb, m) in enumerate(self.clips) if not _travels(lb) and _hangs(m)]
+
+    @cached_property
+    def _swaying(self):
+        """The hanging takes whose labels move the arms alone and whose pelvis keeps within
+        SWAY (no hop, no step): their legs, pelvis and spine are a standing body's."""
+        return [i for i in self._hanging
+                if np.all(np.ptp(self.clips[i][1].root_translation, axis=0) < SWAY)
+                and all(t == IDLE[p] for p, t in label_parts(self.clips[i][0]).items()
+                        if p not in ("left_arm", "right_arm"))]
 
     def _nearest(self, clips, seconds):
         """The clips by how far their length is from `seconds`, nearest first (looped gaits
@@ -313,6 +334,28 @@ def _hangs(m):
     p = m.slice(0, 1).positions()[0]
     return bool(np.all(p[[JOINT_INDEX["left_wrist"], JOINT_INDEX["right_wrist"]], 2]
                        < p[JOINT_INDEX["pelvis"], 2]))
+
+
+def _hanging_arms(rotations, pose):
+    """Local `rotations` (T, J, 4) with the arms, neck and head of `pose` (J, 4), the upper
+    arms held in the world (as they hang) rather than on the swaying chest: held on it, a
+    hanging hand rose with the chest's tilt to the pelvis' height."""
+    out = rotations.copy()
+    out[:, HELD_JOINTS] = pose[HELD_JOINTS]
+    world = forward_rotations(out)
+    first = forward_rotations(pose[None])[0]
+    parents = PARENTS[UPPER_ARMS]
+    out[:, UPPER_ARMS] = Q.mul(Q.conj(world[:, parents]), first[UPPER_ARMS])
+    return out
+
+
+def _back_and_forth(n, length):
+    """`n` frame indices that play `length` frames forward, then backward, and so on: a
+    standing body's slow sway has no seam where it turns back."""
+    if length < 2:
+        return np.zeros(n, dtype=int)
+    k = np.arange(n) % (2 * (length - 1))
+    return np.where(k < length, k, 2 * (length - 1) - k)
 
 
 def _duration(m):
