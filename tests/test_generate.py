@@ -152,7 +152,7 @@ def test_given_part_text_overrides_the_decomposition():
 
 @pytest.mark.parametrize("text, side, sign", [
     ("a person walks forward and turns left", "left", 1),
-    ("someone walks forward and then turns right", "right", -1)])
+    ("someone walks forward and turns right", "right", -1)])
 def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, side, sign):
     from core.analysis import heading
     from core.text.vocabulary import content_parts
@@ -168,13 +168,15 @@ def test_a_turn_period_is_said_as_the_datas_walk_turn_and_turns_that_way(text, s
 
 @pytest.mark.parametrize("text, turns", [
     ("walk forward, turn left, then keep walking", [0, 90, 0]),
+    ("a man walks forward, then turns right", [0, -90]),       # said in order: not merged
+    ("the soldier marches forward before turning left", [0, 90]),
     ("turn right. walk forward. wave with the right hand.", [-90, 0, 0]),
     ("a person runs forward, then turns right, then bows", [0, -90, 0])])
 def test_a_turn_beside_other_periods_turns_on_its_own_frames(text, turns):
     from core.analysis import heading
     m = gen(text=text, seconds=8.0)[0]
     periods = m.meta["periods"]
-    assert len(periods) == 3                     # the walk before the turn is not merged
+    assert len(periods) == len(turns)            # the walk before the turn is not merged
     assert m.meta["implied_path"]["facing"] == "path"
     h = np.degrees(np.unwrap(heading(m.positions())))
     fp = compose.frame_periods(periods, m.num_frames)
@@ -188,6 +190,21 @@ def test_a_turn_beside_other_periods_turns_on_its_own_frames(text, turns):
         moving = step[np.flatnonzero(fp[:-1] == k)][int(0.2 * m.fps):]
         still = p["parts"]["trajectory"] == V.IDLE["trajectory"]
         assert (moving.max() < 0.05) if still else (np.median(moving) > 0.8), k
+
+
+def test_a_gait_that_goes_away_is_said_forward_and_steps():
+    from core.analysis import body_axes
+    req = Request(text="a person bows, then walks away", seconds=6.0)
+    assert [p["text"] for p in compose.plan(req.validated()[0])] == ["bows", "walks forward"]
+    for seed in range(8):      # said "away": 0-1.3 steps a second, 0.03-0.72 m/s in 7 of 8
+        m = gen(text=req.text, seconds=6.0, seed=seed)[0]
+        p = m.positions()
+        lead = np.sign(np.sum((p[:, JOINT_INDEX["left_ankle"], :2]
+                               - p[:, JOINT_INDEX["right_ankle"], :2])
+                              * body_axes(p)[1][:, :2], -1))
+        half = m.num_frames // 2                 # the walk
+        assert (np.diff(lead[half:]) != 0).sum() / (half / m.fps) > 1.2, seed
+        assert np.linalg.norm(p[-1, 0, :2] - p[half, 0, :2]) / (half / m.fps) > 0.75, seed
 
 
 def test_a_turning_path_eases_between_its_periods_and_walks_a_said_distance():

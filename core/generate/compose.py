@@ -18,6 +18,7 @@ from ..text.captions import article, verb_phrases
 from ..text.schema import asks_any_style
 from ..text.parser import says_no_motion, says_only_a_way
 from ..text.spelling import spelled
+from ..text.tokens import normalise
 from .sampler import Conditioning
 
 
@@ -53,21 +54,38 @@ def _plan(request):
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
     d = decompose(text, style=said)
     periods = _as_trained(d["periods"])
-    # a walk and its turn alone stay the data's one turning walk (its takes start them); a
-    # turn beside other periods too is walked on its own frames, along its path
-    if len(periods) > 1 and turning_path(request, _as_trained(d["periods"], merge=False)):
+    # a walk and its turn joined by "and" stay the data's one turning walk (its takes start
+    # them); a turn said after it ("then", "before", a comma) or beside other periods too is
+    # walked on its own frames, along its path
+    if (len(periods) > 1 or says_order(text)) and turning_path(
+            request, _as_trained(d["periods"], merge=False)):
         periods = _as_trained(d["periods"], merge=False)
     style = d.get("style")
     out = []
     for p in periods:
         own = len(periods) == 1 and not p.get("said")      # the whole sentence
-        glob = spelled(text) if own else _styled(p["text"], style)   # slips mended, as read
+        glob = spelled(text) if own else _styled(_forward_said(p), style)  # slips mended
         # where the decomposer did not know a built sentence it gave every part its words ("a
         # person juggles": the legs would juggle): the parts left unsaid stay idle then
         unknown = not typed and len(set(p["parts"].values())) == 1
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
         out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"])})
     return out
+
+
+# A gait that goes "away" or "off" in its period's phrase goes forward (the parser's way):
+# said as the user said it, the network slid the feet ("a person bows, then walks away":
+# 0.5 steps a second against the data's 1.8); the data's captions say "forward".
+AWAY_WORDS = ("away", "off")
+
+
+def _forward_said(period):
+    """A period's phrase with "away"/"off" said "forward" where its gait goes forward."""
+    phrase = period["text"]
+    if not (period["parts"].get("trajectory") or "").startswith(WALK["trajectory"]) or \
+            _gait(period["parts"]) is None:
+        return phrase
+    return re.sub(r"\b(" + "|".join(AWAY_WORDS) + r")\b", "forward", phrase)
 
 
 # Stepping legs (the decomposer's step, "takes a few steps backward", its arms idle as LGTM's
@@ -811,6 +829,19 @@ TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn
           verb_phrases({"content": f"walk-turn-{side}"})[0]) for side in ("left", "right")]
 WALK = V.content_parts("walk")
 LEGS = ("left_leg", "right_leg", "trajectory")
+
+
+# the parser's boundary markers that say one action comes after another
+ORDER_MARKERS = [words for words, kind in V.MARKERS
+                 if kind in ("seq", "before", "after", "comma", "stop")]
+
+
+def says_order(text):
+    """Whether a text says its actions in order ("walks forward, then turns left", "... before
+    turning"), not only joined by "and" ("walks forward and turns left")."""
+    words = re.findall(r"[a-z']+|[,.;!?]", normalise(text or "").rstrip(" .,;!?"))
+    return any(tuple(words[k:k + len(m)]) == m for m in ORDER_MARKERS
+               for k in range(len(words)))
 
 
 def _as_trained(periods, merge=True):
