@@ -192,6 +192,22 @@ def test_a_turn_beside_other_periods_turns_on_its_own_frames(text, turns):
         assert (moving.max() < 0.05) if still else (np.median(moving) > 0.8), k
 
 
+@pytest.mark.parametrize("text, seconds, turned, ends", [
+    ("he walks forward, turns around and walks back", 10.0, 180, 1.3),  # back where he began
+    ("a person turns around", 4.0, 180, 0.5),               # on the spot (it never turned)
+    ("she turns around, then waves", 6.0, 180, 0.5),
+    ("the kid turns left, then waves with his left hand", 8.0, 90, 0.5)])
+def test_a_turn_around_turns_180_degrees_and_a_turn_standing_turns_on_the_spot(
+        text, seconds, turned, ends):
+    from core.analysis import heading
+    for seed in (0, 1):
+        m = gen(text=text, seconds=seconds, seed=seed)[0]
+        h = np.degrees(np.unwrap(heading(m.positions())))
+        assert h[-1] - h[0] == pytest.approx(turned, abs=25), seed
+        r = m.root_translation
+        assert np.linalg.norm(r[-1, :2] - r[0, :2]) < ends, seed
+
+
 def test_a_gait_that_goes_away_is_said_forward_and_steps():
     from core.analysis import body_axes
     req = Request(text="a person bows, then walks away", seconds=6.0)

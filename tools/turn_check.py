@@ -2,6 +2,12 @@
 speed of turn prompts, for a bench generator.
 
     .venv/bin/python tools/turn_check.py [--generator MODULE:FUNCTION] [--seeds 2]
+    .venv/bin/python tools/turn_check.py --data
+
+--data prints the training split's walk-turns instead (the source of
+core.generate.compose.SPOT_TURN_SECONDS): per content, the medians over its unmirrored clips
+of the clip's length, the turn, the ground speed, when 10 % and 90 % of the turn are done and
+the time between.
 
 For each prompt and seed: how far the body turned (heading from hips and shoulders,
 core.analysis), how far its direction of travel turned (mean over the first and last five
@@ -34,11 +40,37 @@ def geometry(motion):
             float(side.mean()))
 
 
+def data_turns():
+    from core import quat as Q
+    from core.dataset import load
+    clips = [c for c in load(split="train") if not c.labels.get("mirrored")]
+    print("| content | clips | seconds | turn deg | m/s | 10 % done s | 90 % done s | turning s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for content in ("walk-turn-left", "walk-turn-right"):
+        rows = []
+        for c in (c for c in clips if c.labels["content"] == content):
+            m = c.motion
+            yaw = np.unwrap(Q.yaw(m.rotations[:, 0]))
+            done = (yaw - yaw[0]) / (yaw[-1] - yaw[0] + 1e-9)
+            r = m.root_translation[:, :2]
+            d = (m.num_frames - 1) / m.fps
+            t10, t90 = np.argmax(done > 0.1) / m.fps, np.argmax(done > 0.9) / m.fps
+            rows.append((d, np.degrees(yaw[-1] - yaw[0]),
+                         np.linalg.norm(np.diff(r, axis=0), axis=-1).sum() / d, t10, t90,
+                         t90 - t10))
+        med = np.median(np.array(rows), axis=0)
+        print(f"| {content} | {len(rows)} | " + " | ".join(f"{v:.2f}" for v in med) + " |")
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generator", default="core.generate.adapters:diffusion")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--data", action="store_true", help="the training split's walk-turns")
     args = ap.parse_args(argv)
+    if args.data:
+        return data_turns()
     gen = load_generator(args.generator)
     ev = get_evaluator()
     sideways = []

@@ -55,11 +55,12 @@ def _plan(request):
     d = decompose(text, style=said)
     periods = _as_trained(d["periods"])
     # a walk and its turn joined by "and" stay the data's one turning walk (its takes start
-    # them); a turn said after it ("then", "before", a comma) or beside other periods too is
-    # walked on its own frames, along its path
-    if (len(periods) > 1 or says_order(text)) and turning_path(
-            request, _as_trained(d["periods"], merge=False)):
-        periods = _as_trained(d["periods"], merge=False)
+    # them); a turn said after it ("then", "before", a comma), beside other periods or around
+    # is walked on its own frames, along its path
+    unmerged = _as_trained(d["periods"], merge=False)
+    if (len(periods) > 1 or says_order(text) or _turn_side(periods[0]) == "around") and \
+            turning_path(request, unmerged):
+        periods = unmerged
     style = d.get("style")
     out = []
     for p in periods:
@@ -69,21 +70,25 @@ def _plan(request):
         # person juggles": the legs would juggle): the parts left unsaid stay idle then
         unknown = not typed and len(set(p["parts"].values())) == 1
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
-        out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"])})
+        out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"]),
+                    **({"turn": p["turn"]} if "turn" in p else {})})
     return out
 
 
 # A gait that goes "away" or "off" in its period's phrase goes forward (the parser's way):
 # said as the user said it, the network slid the feet ("a person bows, then walks away":
 # 0.5 steps a second against the data's 1.8); the data's captions say "forward".
-AWAY_WORDS = ("away", "off")
+# So does a gait said "back" that goes forward ("turns around and walks back"): the data's
+# "back" is a backward walk.
+AWAY_WORDS = ("away", "off", "back")
 
 
 def _forward_said(period):
-    """A period's phrase with "away"/"off" said "forward" where its gait goes forward."""
+    """A period's phrase with "away"/"off"/"back" said "forward" where its gait goes forward
+    and the phrase says no "forward" already ("walks forward 3 metres and back")."""
     phrase = period["text"]
     if not (period["parts"].get("trajectory") or "").startswith(WALK["trajectory"]) or \
-            _gait(period["parts"]) is None:
+            _gait(period["parts"]) is None or "forward" in _words(phrase):
         return phrase
     return re.sub(r"\b(" + "|".join(AWAY_WORDS) + r")\b", "forward", phrase)
 
@@ -101,7 +106,7 @@ def _stepping(parts, given):
     """The parts with the idle arms of stepping or turning legs (_as_trained's) told
     STEP_SWING, where not given."""
     legs = (parts["left_leg"] or "", parts["right_leg"] or "")
-    turning = {walk["left_leg"] for _, walk, _ in TURNS}
+    turning = {walk["left_leg"] for _, walk, _, _ in TURNS}
     if not all(t.startswith(STEPPING) or t in turning for t in legs) or _gait(parts) != "walk":
         return parts
     return {k: STEP_SWING if k in ARMS and k not in given and t == V.IDLE[k] else t
@@ -377,6 +382,9 @@ def implied_path(request, periods):
     (MOVE_EASE)."""
     if request.trajectory is not None or request.edit is not None or request.keyframes is not None:
         return None
+    turning = turning_path(request, periods)
+    if turning is not None:
+        return turning
     seconds = float(request.seconds)
     if len(periods) == 1:
         move = straight_move(periods[0])
@@ -387,9 +395,6 @@ def implied_path(request, periods):
         if metres is not None and not lo <= metres / seconds <= hi:
             return None if way == "forward" else _straight(way, IMPLIED_SPEED * seconds)
         return _straight(way, metres if metres is not None else IMPLIED_SPEED * seconds)
-    turning = turning_path(request, periods)
-    if turning is not None:
-        return turning
     w = np.array([p["weight"] for p in periods], dtype=np.float64)
     bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()])
     points, times, moved = [[0.0, 0.0]], [0.0], False
@@ -433,22 +438,29 @@ def implied_path(request, periods):
 # through the walks around a turn too (tools/sequence_check.py: 8 of 28 misses), or its
 # walk before the turn was merged into the data's one turning walk (a walk, a turn over 1.55 s
 # and a walk again: the training split's walk-turns, median 5.3 s, 93 degrees, 1.14 m/s).
-TURN_DEGREES = {"left": 90.0, "right": -90.0}      # + turns toward the character's left
+TURN_DEGREES = {"left": 90.0, "right": -90.0, "around": 180.0}   # + toward the left
 PATH_STEP = 0.1                                     # seconds between a turning path's points
+# A turn with no gait beside it ("turns around, then waves") turns on the spot: small steps
+# round at SPOT_SPEED (the path's heading needs a way to go), over the data's time for its
+# angle (the training split's walk-turns turn 90 degrees in 1.55 s, median:
+# `tools/turn_check.py --data`), then stands; walked at the gait's pace it went 4 m round.
+SPOT_SPEED = 0.25
+SPOT_TURN_SECONDS = 1.55
 
 
 def _turn_side(period):
-    """ "left" or "right" where a period is the data's walk-turn (_as_trained's), else None."""
-    return next((side for (_, walk, _), side in zip(TURNS, ("left", "right"))
-                 if period["parts"].get("trajectory") == walk["trajectory"]), None)
+    """ "left", "right" or "around" where a period is a turn said as the data's walk-turn
+    (_as_trained's), else None."""
+    return period.get("turn")
 
 
 def turning_path(request, periods):
     """The path (contract trajectory JSON, facing the path) of a free request of several
     periods, one of them a turn (_turn_side) and every other one standing or going forward
-    on walking or running legs (straight_move), or None."""
+    on walking or running legs (straight_move), or of a lone turn around; else None."""
     if (request.trajectory is not None or request.edit is not None
-            or request.keyframes is not None or request.loop or len(periods) < 2):
+            or request.keyframes is not None or request.loop or not periods
+            or len(periods) < 2 and _turn_side(periods[0]) != "around"):
         return None
     kinds = []
     for p in periods:
@@ -457,6 +469,9 @@ def turning_path(request, periods):
             kinds.append(None)
             continue
         move = straight_move(p) if side is None else ("forward", "walk", None)
+        if move is None and "around" in [k and k[0] for k in kinds] and _gait(p["parts"]) \
+                and p["parts"]["trajectory"].startswith(WALK["trajectory"]):
+            move = ("forward", _gait(p["parts"]), None)      # "... turns around, walks back"
         if move is None or move[0] != "forward":
             return None
         kinds.append((side, PACED_SPEEDS[move[1]], move[2]))
@@ -465,19 +480,24 @@ def turning_path(request, periods):
     seconds = float(request.seconds)
     w = np.array([p["weight"] for p in periods], dtype=np.float64)
     bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) * seconds
+    turns = {i: (bounds[i], bounds[i + 1]) for i, kind in enumerate(kinds) if kind and kind[0]}
+    for i, (a, b) in turns.items():        # a turn with no gait beside it turns on the spot
+        if not any(0 <= j < len(kinds) and kinds[j] and not kinds[j][0] for j in (i - 1, i + 1)):
+            kinds[i] = (kinds[i][0], SPOT_SPEED, None)
+            turns[i] = (a, min(b, a + SPOT_TURN_SECONDS * abs(TURN_DEGREES[kinds[i][0]]) / 90))
     t = np.arange(0.0, seconds + 1e-9, PATH_STEP)
     k = np.minimum(np.searchsorted(bounds, t, side="right") - 1, len(periods) - 1)
-    moving = np.array([kinds[i] is not None for i in k])
+    moving = np.array([kinds[i] is not None and (i not in turns or t[n] < turns[i][1] - 1e-9)
+                       for n, i in enumerate(k)])
     speed = np.array([kinds[i][1] if kinds[i] else 0.0 for i in k])
     speed = _ramped(speed, moving)
     for i, kind in enumerate(kinds):                # a said distance is walked in its period
         if kind and kind[2] is not None:
             speed[k == i] *= kind[2] / max(speed[k == i].sum() * PATH_STEP, 1e-9)
     angle = np.full(len(t), -np.pi / 2)             # facing -Y
-    for i, kind in enumerate(kinds):
-        if kind and kind[0]:
-            f = np.clip((t - bounds[i]) / (bounds[i + 1] - bounds[i]), 0.0, 1.0)
-            angle += np.deg2rad(TURN_DEGREES[kind[0]]) * f * f * (3.0 - 2.0 * f)
+    for i, (a, b) in turns.items():
+        f = np.clip((t - a) / (b - a), 0.0, 1.0)
+        angle += np.deg2rad(TURN_DEGREES[kinds[i][0]]) * f * f * (3.0 - 2.0 * f)
     step = speed[:-1, None] * np.diff(t)[:, None] * np.stack([np.cos(angle[:-1]),
                                                               np.sin(angle[:-1])], -1)
     points = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)])
@@ -825,8 +845,11 @@ def parts_sentence(parts, style=None):
 # caption verb phrase, with the style's adjective: the request's own words put the style
 # last, which the model heard less, bench style 0.73 -> 0.53), merged with a forward walk
 # just before it (the data's clips are that walk and its turn).
-TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{side}"),
-          verb_phrases({"content": f"walk-turn-{side}"})[0]) for side in ("left", "right")]
+# A turn around is the data's left walk-turn, walked through 180 degrees along its path
+# (TURN_DEGREES) and never merged: the data has no walk that turns around.
+TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{turn}"),
+          verb_phrases({"content": f"walk-turn-{turn}"})[0], side)
+         for side, turn in (("left", "left"), ("right", "right"), ("around", "left"))]
 WALK = V.content_parts("walk")
 LEGS = ("left_leg", "right_leg", "trajectory")
 
@@ -849,19 +872,21 @@ def _as_trained(periods, merge=True):
     just before it merged into it (the data's clips are that walk and its turn)."""
     out = []
     for p in periods:
-        turn = next(((walk, phrase) for moves, walk, phrase in TURNS
+        turn = next(((walk, phrase, side) for moves, walk, phrase, side in TURNS
                      if all(p["parts"].get(k) == t for k, t in moves.items())), None)
         if turn is None:
             out.append(p)
             continue
-        walk, phrase = turn
+        walk, phrase, side = turn
         parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
         weight = p["weight"]
         prev = out[-1] if out else None
-        if merge and prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):
+        if merge and side != "around" and prev is not None and all(
+                prev["parts"][k] == WALK[k] for k in LEGS):
             parts.update({k: prev["parts"][k] for k in ("left_arm", "right_arm")})
             weight += out.pop()["weight"]
-        out.append({"text": phrase, "parts": parts, "weight": weight, "said": True})
+        out.append({"text": phrase, "parts": parts, "weight": weight, "said": True,
+                    "turn": side})
     return out
 
 
