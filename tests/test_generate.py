@@ -208,6 +208,53 @@ def test_a_turn_around_turns_180_degrees_and_a_turn_standing_turns_on_the_spot(
         assert np.linalg.norm(r[-1, :2] - r[0, :2]) < ends, seed
 
 
+def test_a_turning_path_keeps_to_what_a_walk_can_do():
+    from core.analysis import heading
+    def path(text, seconds):
+        req = Request(text=text, seconds=seconds).validated()[0]
+        return compose.implied_path(req, compose.plan(req))
+    # a said distance no gait walks in its time: no path (30 m/s had been asked of the legs)
+    assert path("a person runs forward 100 metres, then turns right", 4.0) is None
+    # the last time is the request's end, at any length (under 0.1 s: one point, an error)
+    for seconds in (0.05, 0.3, 7.25):
+        p = path("a person walks forward, then turns left, then waves", seconds)
+        assert p["times"][-1] == 1.0 and len(p["points"]) >= 2
+    # a walked turn takes about the data's time in mid-period: at 30 s it turns within 4 m of
+    # path (over its whole 6 s period: 5.6 m, an arc 4.5 m wide)
+    seg = np.diff(np.array(path("walk forward, turn left, then keep walking", 30.0)["points"]),
+                  axis=0)
+    way = np.degrees(np.unwrap(np.arctan2(seg[:, 1], seg[:, 0])))
+    turning = (way > -81) & (way < -9)
+    assert 0 < np.linalg.norm(seg[turning], axis=-1).sum() < 4.0
+    # a said way back after a turn around is the way out; a slow walk's turn is slow too
+    m = gen(text="a person walks forward 3 metres, turns around and walks back", seconds=10.0)[0]
+    r = m.root_translation
+    assert abs(r[-1, 1] - r[0, 1]) < 0.3                       # 2.3 m behind the start before
+    slow = np.array(path("a person walks forward slowly, then turns left, then walks slowly",
+                         8.0)["points"])
+    t = np.array(path("a person walks forward slowly, then turns left, then walks slowly",
+                      8.0)["times"]) * 8.0
+    assert (np.linalg.norm(np.diff(slow, axis=0), axis=-1) / np.diff(t)).max() < 0.9
+    # a turn around that no path takes keeps the decomposer's words (it walked a quarter turn)
+    req = Request(text="a person turns around, then sits down", seconds=6.0).validated()[0]
+    assert compose.plan(req)[0]["parts"]["trajectory"] == "turns around"
+    assert compose.implied_path(req, compose.plan(req)) is None
+    h = np.degrees(np.unwrap(heading(gen(text="a person turns around", seconds=4.0)[0]
+                                     .positions())))
+    assert h[-1] - h[0] == pytest.approx(180, abs=25)
+
+
+@pytest.mark.parametrize("phrase, said", [
+    ("walks away", "walks forward"), ("walk off quickly", "walk forward quickly"),
+    ("walks back to the start", "walks forward to the start"), ("wanders off", "wanders forward"),
+    ("walks with his hands behind his back", None), ("walks off balance", None),
+    ("walks off the stage", None), ("walks forward 3 metres and back", None)])
+def test_only_a_gaits_own_way_away_is_said_forward(phrase, said):
+    walk = {"trajectory": "moves forward", "left_leg": "walks forward",
+            "right_leg": "walks forward"}
+    assert compose._forward_said({"text": phrase, "parts": walk}) == (said or phrase)
+
+
 def test_a_gait_that_goes_away_is_said_forward_and_steps():
     from core.analysis import body_axes
     req = Request(text="a person bows, then walks away", seconds=6.0)

@@ -18,7 +18,7 @@ from ..text.captions import article, verb_phrases
 from ..text.schema import asks_any_style
 from ..text.parser import says_no_motion, says_only_a_way
 from ..text.spelling import spelled
-from ..text.tokens import normalise
+from ..text.tokens import lexicon, normalise
 from .sampler import Conditioning
 
 
@@ -56,10 +56,11 @@ def _plan(request):
     periods = _as_trained(d["periods"])
     # a walk and its turn joined by "and" stay the data's one turning walk (its takes start
     # them); a turn said after it ("then", "before", a comma), beside other periods or around
-    # is walked on its own frames, along its path
+    # is walked on its own frames, along its path (the given parts as they will be)
     unmerged = _as_trained(d["periods"], merge=False)
-    if (len(periods) > 1 or says_order(text) or _turn_side(periods[0]) == "around") and \
-            turning_path(request, unmerged):
+    alone = len(unmerged) == 1 and _turn_side(unmerged[0]) == "around"
+    if (len(periods) > 1 or says_order(text) or alone) and \
+            turning_path(request, [dict(p, parts=dict(p["parts"], **given)) for p in unmerged]):
         periods = unmerged
     style = d.get("style")
     out = []
@@ -71,7 +72,8 @@ def _plan(request):
         unknown = not typed and len(set(p["parts"].values())) == 1
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
         out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"]),
-                    **({"turn": p["turn"]} if "turn" in p else {})})
+                    **({"turn": p["turn"]} if "turn" in p else {}),
+                    **({"returns": True} if _words(p["text"]) & RETURN_WORDS else {})})
     return out
 
 
@@ -83,14 +85,28 @@ def _plan(request):
 AWAY_WORDS = ("away", "off", "back")
 
 
+AWAY_AFTER = {"to", "toward", "towards", "again", "home"}   # "walks back to the start"
+
+
 def _forward_said(period):
-    """A period's phrase with "away"/"off"/"back" said "forward" where its gait goes forward
-    and the phrase says no "forward" already ("walks forward 3 metres and back")."""
+    """A period's phrase with "away"/"off"/"back" said "forward" where it follows a gait's
+    verb and ends the phrase or comes before an adverb or AWAY_AFTER ("walks off quickly",
+    not "walks off balance"), the gait goes forward and the phrase says no "forward" already
+    ("walks forward 3 metres and back")."""
     phrase = period["text"]
     if not (period["parts"].get("trajectory") or "").startswith(WALK["trajectory"]) or \
             _gait(period["parts"]) is None or "forward" in _words(phrase):
         return phrase
-    return re.sub(r"\b(" + "|".join(AWAY_WORDS) + r")\b", "forward", phrase)
+    lex = lexicon()
+    words = re.findall(r"[A-Za-z']+|[^A-Za-z'\s]+", phrase)
+    for k in range(1, len(words)):
+        after = words[k + 1].lower() if k + 1 < len(words) else ""
+        if (words[k].lower() in AWAY_WORDS and V.ACTION_SYNONYMS.get(
+                lex.lemma(words[k - 1].lower())) in ("walk", "run", "dash")
+                and (not after or not after[0].isalpha() or after.endswith("ly")
+                     or after in AWAY_AFTER)):
+            words[k] = "forward"
+    return re.sub(r" ([^A-Za-z'\s])", r"\1", " ".join(words))
 
 
 # Stepping legs (the decomposer's step, "takes a few steps backward", its arms idle as LGTM's
@@ -370,8 +386,9 @@ RETURN_WORDS = {"back", "return", "returns", "returning", "forth"}
 
 
 def implied_path(request, periods):
-    """The straight path (contract trajectory JSON, facing forward) a request implies; None
-    for requests that already hold the ground path (a path, an edit base, keyframes).
+    """The path (contract trajectory JSON) a request implies; None for requests that already
+    hold the ground path (a path, an edit base, keyframes). With a turn, turning_path's (facing
+    the path); otherwise a straight one, facing forward:
 
     One period: its legs walk (or run, forward) and its trajectory moves a said distance
     (DISTANCE_SPEEDS), or moves backward, or sideways to one side (the side may be only in the
@@ -411,7 +428,8 @@ def implied_path(request, periods):
             return None
         way, gait, metres = move
         if metres is None:           # backward or sideways as a lone one is walked; forward
-            metres = (PACED_SPEEDS[gait] if way == "forward" else IMPLIED_SPEED) * (b - a) \
+            metres = (paced_speed(gait, style_of(request), period["text"]) if way == "forward"
+                      else IMPLIED_SPEED) * (b - a) \
                 * seconds
         lo, hi = DISTANCE_SPEEDS[gait]
         if not lo <= metres / ((b - a) * seconds) <= hi:
@@ -439,13 +457,19 @@ def implied_path(request, periods):
 # walk before the turn was merged into the data's one turning walk (a walk, a turn over 1.55 s
 # and a walk again: the training split's walk-turns, median 5.3 s, 93 degrees, 1.14 m/s).
 TURN_DEGREES = {"left": 90.0, "right": -90.0, "around": 180.0}   # + toward the left
-PATH_STEP = 0.1                                     # seconds between a turning path's points
-# A turn with no gait beside it ("turns around, then waves") turns on the spot: small steps
-# round at SPOT_SPEED (the path's heading needs a way to go), over the data's time for its
-# angle (the training split's walk-turns turn 90 degrees in 1.55 s, median:
-# `tools/turn_check.py --data`), then stands; walked at the gait's pace it went 4 m round.
+PATH_STEP = 0.1                  # seconds between a turning path's points, about
+# A turn takes about the data's time for its angle (the training split's walk-turns turn 90
+# degrees in 1.55 s, median: `tools/turn_check.py --data`), in the middle of its period where
+# a gait walks through it (over a whole 6 s period, its arc grew 4.5 m wide). With no gait beside
+# it ("turns around, then waves", after counted steps) it turns on the spot: small steps
+# round at SPOT_SPEED (the path's heading needs a way to go) at the period's start, then
+# stands; walked at the gait's pace it went 4 m round.
+QUARTER_TURN_SECONDS = 1.55
 SPOT_SPEED = 0.25
-SPOT_TURN_SECONDS = 1.55
+# A walked turn spreads over its period up to this many times the data's time: kept to the
+# data's 1.55 s in a 2-2.7 s period, its turn was read as a walk or a side step (2 of the 238
+# expectations of tests/data/phrasings_sequences.json).
+WALKED_TURN_SPAN = 2.0
 
 
 def _turn_side(period):
@@ -457,58 +481,78 @@ def _turn_side(period):
 def turning_path(request, periods):
     """The path (contract trajectory JSON, facing the path) of a free request of several
     periods, one of them a turn (_turn_side) and every other one standing or going forward
-    on walking or running legs (straight_move), or of a lone turn around; else None."""
+    on walking or running legs (straight_move) at a speed its gait has, or of a lone turn
+    around; else None."""
     if (request.trajectory is not None or request.edit is not None
             or request.keyframes is not None or request.loop or not periods
             or len(periods) < 2 and _turn_side(periods[0]) != "around"):
         return None
-    kinds = []
-    for p in periods:
+    seconds, style = float(request.seconds), style_of(request)
+    w = np.array([p["weight"] for p in periods], dtype=np.float64)
+    bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) * seconds
+    kinds, out = [], None          # per period: None (it stands) or (side, m/s, metres, counted)
+    for i, p in enumerate(periods):
         side = _turn_side(p)
         if p["parts"].get("trajectory") == V.IDLE["trajectory"]:
             kinds.append(None)
             continue
         move = straight_move(p) if side is None else ("forward", "walk", None)
-        if move is None and "around" in [k and k[0] for k in kinds] and _gait(p["parts"]) \
-                and p["parts"]["trajectory"].startswith(WALK["trajectory"]):
-            move = ("forward", _gait(p["parts"]), None)      # "... turns around, walks back"
+        returns = p.get("returns", bool(_words(p["text"]) & RETURN_WORDS))   # (_plan's)
+        if any(k and k[0] == "around" for k in kinds) and returns and _gait(
+                p["parts"]) and p["parts"]["trajectory"].startswith(WALK["trajectory"]):
+            move = ("forward", _gait(p["parts"]), out)    # "... turns around and walks back":
+            # as far as it came, where that was said
         if move is None or move[0] != "forward":
             return None
-        kinds.append((side, PACED_SPEEDS[move[1]], move[2]))
+        lo, hi = DISTANCE_SPEEDS[move[1]]
+        if move[2] is not None and not lo <= move[2] / (bounds[i + 1] - bounds[i]) <= hi:
+            return None
+        out = move[2] if side is None else out
+        kinds.append((side, paced_speed(move[1], style, p["text"]), move[2],
+                      p.get("steps") is not None))
     if not any(k and k[0] for k in kinds):
         return None
-    seconds = float(request.seconds)
-    w = np.array([p["weight"] for p in periods], dtype=np.float64)
-    bounds = np.concatenate([[0.0], np.cumsum(w) / w.sum()]) * seconds
-    turns = {i: (bounds[i], bounds[i + 1]) for i, kind in enumerate(kinds) if kind and kind[0]}
-    for i, (a, b) in turns.items():        # a turn with no gait beside it turns on the spot
-        if not any(0 <= j < len(kinds) and kinds[j] and not kinds[j][0] for j in (i - 1, i + 1)):
-            kinds[i] = (kinds[i][0], SPOT_SPEED, None)
-            turns[i] = (a, min(b, a + SPOT_TURN_SECONDS * abs(TURN_DEGREES[kinds[i][0]]) / 90))
-    t = np.arange(0.0, seconds + 1e-9, PATH_STEP)
+    turns = {}
+    for i, kind in enumerate(kinds):
+        if not (kind and kind[0]):
+            continue
+        a, b = bounds[i], bounds[i + 1]
+        span = min(b - a, QUARTER_TURN_SECONDS * abs(TURN_DEGREES[kind[0]]) / 90.0)
+        beside = [kinds[j] for j in (i - 1, i + 1) if 0 <= j < len(kinds) and kinds[j]
+                  and not kinds[j][0] and not kinds[j][3]]
+        if beside:       # walked through, mid-period, no faster than a walk beside it
+            kinds[i] = (kind[0], min([kind[1]] + [k[1] for k in beside]), None, False)
+            span = min(b - a, WALKED_TURN_SPAN * span)
+            turns[i] = ((a + b - span) / 2, (a + b + span) / 2)
+        else:                          # no gait beside it (counted steps stop): on the spot
+            kinds[i] = (kind[0], SPOT_SPEED, None, False)
+            turns[i] = (a, a + span)
+    t = np.linspace(0.0, seconds, max(2, int(round(seconds / PATH_STEP)) + 1))
+    dt = t[1] - t[0]
     k = np.minimum(np.searchsorted(bounds, t, side="right") - 1, len(periods) - 1)
-    moving = np.array([kinds[i] is not None and (i not in turns or t[n] < turns[i][1] - 1e-9)
+    moving = np.array([kinds[i] is not None and (kinds[i][1] != SPOT_SPEED or t[n] < turns[i][1])
                        for n, i in enumerate(k)])
-    speed = np.array([kinds[i][1] if kinds[i] else 0.0 for i in k])
-    speed = _ramped(speed, moving)
-    for i, kind in enumerate(kinds):                # a said distance is walked in its period
-        if kind and kind[2] is not None:
-            speed[k == i] *= kind[2] / max(speed[k == i].sum() * PATH_STEP, 1e-9)
+    target = np.array([kinds[i][1] if kinds[i] else 0.0 for i in k])
+    for _ in range(3):                  # a said distance is walked in its period, eased
+        speed = _ramped(target, moving, dt)
+        for i, kind in enumerate(kinds):
+            if kind and kind[2] is not None:
+                target[k == i] *= kind[2] / max(speed[k == i].sum() * dt, 1e-9)
+    speed = _ramped(target, moving, dt)
     angle = np.full(len(t), -np.pi / 2)             # facing -Y
     for i, (a, b) in turns.items():
-        f = np.clip((t - a) / (b - a), 0.0, 1.0)
+        f = np.clip((t - a) / max(b - a, 1e-9), 0.0, 1.0)
         angle += np.deg2rad(TURN_DEGREES[kinds[i][0]]) * f * f * (3.0 - 2.0 * f)
-    step = speed[:-1, None] * np.diff(t)[:, None] * np.stack([np.cos(angle[:-1]),
-                                                              np.sin(angle[:-1])], -1)
+    step = speed[:-1, None] * dt * np.stack([np.cos(angle[:-1]), np.sin(angle[:-1])], -1)
     points = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)])
     return {"points": np.round(points, 4).tolist(), "times": np.round(t / seconds, 6).tolist(),
             "facing": "path"}
 
 
-def _ramped(speed, moving):
-    """Per-sample speeds (PATH_STEP apart) eased from and to standing over MOVE_EASE at each
-    run of moving samples, and from one period's speed to the next's over MOVE_EASE."""
-    n = max(1, int(round(MOVE_EASE / PATH_STEP)))
+def _ramped(speed, moving, dt):
+    """Per-sample speeds (dt apart) eased from and to standing over MOVE_EASE at each run of
+    moving samples, and from one period's speed to the next's over MOVE_EASE."""
+    n = max(1, int(round(MOVE_EASE / dt)))
     kernel = np.ones(n) / n
     out = np.convolve(np.pad(speed, n, mode="edge"), kernel, mode="same")[n:-n]
     edges = np.flatnonzero(np.diff(np.r_[0, moving.astype(int), 0]))
@@ -518,6 +562,29 @@ def _ramped(speed, moving):
         out[a:b] = speed[a:b] * ramp if np.ptp(speed[a:b]) == 0 else out[a:b] * ramp
     out[~moving] = 0.0
     return out
+
+
+# A style's gait goes at its own speed: the training split's median ground speed of a style's
+# walks (walk, walk-turn) and runs over normal's, for the styles with 10 clips and more
+# (`tools/step_check.py --pace`); "slowly" and "quickly" as the data's slowest and fastest
+# style of the gait. Along a turning path at normal's pace, "walks slowly" went 1.17 m/s
+# where the network alone walks it 0.67-0.82.
+STYLE_SPEEDS = {"walk": {"elderly": 0.65, "tired": 0.97, "masculine": 1.03, "feminine": 1.07,
+                         "youthful": 1.15, "active": 1.30},
+                "run": {"elderly": 0.53, "tired": 0.85, "feminine": 0.95, "masculine": 0.98,
+                        "youthful": 1.02, "active": 1.23}}
+SLOW_WORDS = {"slowly", "slow", "leisurely", "unhurriedly"}
+QUICK_WORDS = {"quickly", "fast", "briskly", "rapidly", "hurriedly"}
+
+
+def paced_speed(gait, style=None, text=""):
+    """m/s of a gait at the data's pace (PACED_SPEEDS) in a style (STYLE_SPEEDS; normal's
+    where the style has too few clips, or none is said), slower or quicker as `text` says."""
+    factors = STYLE_SPEEDS[gait]
+    said = _words(text)
+    manner = min(factors.values()) if said & SLOW_WORDS else \
+        max(factors.values()) if said & QUICK_WORDS else 1.0
+    return PACED_SPEEDS[gait] * factors.get(style, 1.0) * manner
 
 
 # A said count of steps ("takes three steps forward", "steps back a few steps") is walked at
@@ -878,11 +945,13 @@ def _as_trained(periods, merge=True):
             out.append(p)
             continue
         walk, phrase, side = turn
+        if merge and side == "around":       # only along its path (turning_path): 180 degrees
+            out.append(p)
+            continue
         parts = dict(p["parts"], **{k: walk[k] for k in LEGS})
         weight = p["weight"]
         prev = out[-1] if out else None
-        if merge and side != "around" and prev is not None and all(
-                prev["parts"][k] == WALK[k] for k in LEGS):
+        if merge and prev is not None and all(prev["parts"][k] == WALK[k] for k in LEGS):
             parts.update({k: prev["parts"][k] for k in ("left_arm", "right_arm")})
             weight += out.pop()["weight"]
         out.append({"text": phrase, "parts": parts, "weight": weight, "said": True,

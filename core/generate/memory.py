@@ -25,11 +25,12 @@ keeps a short, a typical and a long take of each kind.
 
 A standing body told to do nothing with its arms, legs and torso has no kind in the data
 (every standing clip gestures): from noise its arm rose to the head in about half the seeds.
-It starts from a standing take's first pose, held (Memory.held).
+It starts from a held stand (Memory.held): the body of a standing take whose gesture is the
+arms' alone, swaying as it stood, with its first pose's arms and head.
 
     bank = memory.of(model)                    # None where the model folder has no bank
     starts = bank.starts(parts, style, seeds, seconds, text)  # a Motion per seed, or None
-    still = bank.held(style, seeds, seconds, text)            # a held standing pose per seed
+    still = bank.held(style, seeds, seconds, text)            # a held stand per seed
 """
 import json
 import re
