@@ -7,7 +7,8 @@ pace, then a stand (core.generate.compose.counted_steps).
 
 --pace prints the training split's pace (the source of compose.STEP_PACE): per content and
 normal or styled, the medians over its unmirrored clips of steps a second (toe contacts that
-begin), metres a step and metres a second.
+begin), metres a step and metres a second; then each style's ground speed over normal's (the
+source of compose.STYLE_SPEEDS).
 
 Otherwise, per text (a JSON list of {"text", "steps", "way"}; the set was written by a helper
 who had not read the code) and seed: the metres the pelvis went (asked: the count times
@@ -65,9 +66,8 @@ def leg_steps(motion, way, stop):
 def pace():
     from core.dataset import load
     rows = defaultdict(list)
-    for c in load(split="train"):
-        if c.labels["mirrored"]:
-            continue
+    clips = [c for c in load(split="train") if not c.labels["mirrored"]]
+    for c in clips:
         m = c.motion
         metres = np.linalg.norm(np.diff(m.root_translation[:, :2], axis=0), axis=1).sum()
         rows[(c.labels["content"], c.labels["style"] == "normal")].append(
@@ -81,6 +81,27 @@ def pace():
               f"{np.median(v[:, 0] / v[:, 2]):.2f} | "
               f"{np.median(v[:, 1] / np.maximum(v[:, 0], 1)):.2f} | "
               f"{np.median(v[:, 1] / v[:, 2]):.2f} |")
+    style_speeds(clips)
+
+
+def style_speeds(rows, least=10):
+    """The median ground speed of each style's walks (walk, walk-turn) and runs over normal's,
+    for styles with `least` clips or more (the source of compose.STYLE_SPEEDS)."""
+    from core.text.captions import canonical_style
+    gaits = {"walk": ("walk", "walk-turn-left", "walk-turn-right"), "run": ("run",)}
+    print("\n| gait | style | clips | m / s | over normal's |\n|---|---|---|---|---|")
+    for gait, contents in gaits.items():
+        speeds = defaultdict(list)
+        for c in rows:
+            if c.labels["content"] in contents:
+                m = c.motion
+                speeds[canonical_style(c.labels) or "normal"].append(np.linalg.norm(
+                    np.diff(m.root_translation[:, :2], axis=0), axis=1).sum() / m.seconds)
+        normal = np.median(speeds["normal"])
+        for style, v in sorted(speeds.items(), key=lambda kv: np.median(kv[1])):
+            if len(v) >= least:
+                print(f"| {gait} | {style} | {len(v)} | {np.median(v):.2f} | "
+                      f"{np.median(v) / normal:.2f} |")
 
 
 def measure(motion, item, ev):
