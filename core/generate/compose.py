@@ -512,7 +512,7 @@ def turning_path(request, periods):
                       p.get("steps") is not None))
     if not any(k and k[0] for k in kinds):
         return None
-    turns = {}
+    turns, spots = {}, set()
     for i, kind in enumerate(kinds):
         if not (kind and kind[0]):
             continue
@@ -527,11 +527,12 @@ def turning_path(request, periods):
         else:                          # no gait beside it (counted steps stop): on the spot
             kinds[i] = (kind[0], SPOT_SPEED, None, False)
             turns[i] = (a, a + span)
+            spots.add(i)
     t = np.linspace(0.0, seconds, max(2, int(round(seconds / PATH_STEP)) + 1))
     dt = t[1] - t[0]
     k = np.minimum(np.searchsorted(bounds, t, side="right") - 1, len(periods) - 1)
-    moving = np.array([kinds[i] is not None and (kinds[i][1] != SPOT_SPEED or t[n] < turns[i][1])
-                       for n, i in enumerate(k)])
+    moving = np.array([kinds[i] is not None and (i not in spots or t[n] < turns[i][1])
+                       for n, i in enumerate(k)])        # a turn on the spot then stands
     target = np.array([kinds[i][1] if kinds[i] else 0.0 for i in k])
     for _ in range(3):                  # a said distance is walked in its period, eased
         speed = _ramped(target, moving, dt)
