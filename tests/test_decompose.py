@@ -791,6 +791,16 @@ def test_turns_curves_greetings_and_stretches_said_other_ways():
     assert decompose("swaggering forward like a gangster")["parts"]["left_leg"] == "walks forward"
 
 
+@pytest.mark.parametrize("text, way", [
+    ("guy jogs a few steps then hangs a right", "turns right"), ("he makes a left", "turns left"),
+    ("she made a right at the corner", "turns right"), ("take a left", "turns left"),
+    ("he takes a left step", None), ("she made a right hand gesture", None),
+    ("a man hangs a picture", None)])
+def test_a_turn_said_as_a_driver_says_it(text, way):
+    trajectories = [p["parts"]["trajectory"] for p in decompose(text)["periods"]]
+    assert (way in trajectories) if way else not any(t.startswith("turns") for t in trajectories)
+
+
 def test_words_only_the_decomposer_reads_are_no_caption_words():
     # a verb or style word added to the caption tables changes training and bench captions
     assert not set(V.READ_ACTION_SYNONYMS) & set(V.ACTION_SYNONYMS)

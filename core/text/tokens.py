@@ -92,6 +92,16 @@ def match(table, words, i):
 _TOKEN = re.compile(r"\d+(?:\.\d+)?|[^\W\d_]+(?:-[^\W\d_]+)*|[.,;!?°]")
 
 
+# "hangs a left", "made a right", "take a left": a turn said as a driver says it ("makes a left
+# turn" is the parser's already); not "takes a left step", "made a right hand gesture".
+_TURN_FORMS = {**dict.fromkeys(("hang", "make", "take", "hook"), "turn"),
+               **dict.fromkeys(("hangs", "makes", "takes", "hooks"), "turns"),
+               **dict.fromkeys(("hanging", "making", "taking", "hooking"), "turning"),
+               **dict.fromkeys(("hung", "hanged", "made", "took", "hooked"), "turned")}
+_TURN_IDIOM = re.compile(r"\b(" + "|".join(_TURN_FORMS) + r") a (left|right)\b(?! (?:turn|hand"
+                         r"|arm|foot|leg|step|side|kick|punch|jab|hook)s?\b)")
+
+
 def normalise(text):
     """Casefolded, accents off, contractions split, only letters, digits, spaces, punctuation."""
     # accents off (wálks -> walks), then only letters, digits, spaces and punctuation kept
@@ -103,6 +113,7 @@ def normalise(text):
     text = re.sub(r"\bw/(?:o|out)\b", "without ", text)    # "w/o", "w/out"
     text = re.sub(r"\bw/(?=\s|[a-z])", "with ", text)     # "walking w/ pride"
     text = re.sub(r"'(s|re|ll|d|ve|m)\b", "", text)
+    text = _TURN_IDIOM.sub(lambda m: f"{_TURN_FORMS[m.group(1)]} {m.group(2)}", text)
     text = "".join(c if c.isalnum() or c in " .,;!?'-°" else " " for c in text)
     return " ".join(text.split())
 
