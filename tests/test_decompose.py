@@ -795,7 +795,10 @@ def test_turns_curves_greetings_and_stretches_said_other_ways():
     ("guy jogs a few steps then hangs a right", "turns right"), ("he makes a left", "turns left"),
     ("she made a right at the corner", "turns right"), ("take a left", "turns left"),
     ("he takes a left step", None), ("she made a right hand gesture", None),
-    ("a man hangs a picture", None)])
+    ("a man hangs a picture", None), ("jogs to the corner, cuts left", "turns left"),
+    ("he cuts the rope", None), ("turns to face right, then waves", "turns right"),
+    ("she turned to face the other way", "turns around"), ("does an about-face", "turns around"),
+    ("About-face, then march", "turns around")])
 def test_a_turn_said_as_a_driver_says_it(text, way):
     trajectories = [p["parts"]["trajectory"] for p in decompose(text)["periods"]]
     assert (way in trajectories) if way else not any(t.startswith("turns") for t in trajectories)

@@ -235,6 +235,13 @@ def test_a_turning_path_keeps_to_what_a_walk_can_do():
     t = np.array(path("a person walks forward slowly, then turns left, then walks slowly",
                       8.0)["times"]) * 8.0
     assert (np.linalg.norm(np.diff(slow, axis=0), axis=-1) / np.diff(t)).max() < 0.9
+    # "back" right after a turn around is the way it came, not a backward walk
+    for text, legs in (("soldier marches four steps, does an about-face, marches four steps "
+                        "back", "walks forward four steps"),
+                       ("a man runs forward, then turns around and runs back", "runs forward")):
+        req = Request(text=text, seconds=10.0).validated()[0]
+        assert compose.plan(req)[-1]["parts"]["left_leg"] == legs
+        assert compose.implied_path(req, compose.plan(req))["facing"] == "path"
     # a turn around that no path takes keeps the decomposer's words (it walked a quarter turn)
     req = Request(text="a person turns around, then sits down", seconds=6.0).validated()[0]
     assert compose.plan(req)[0]["parts"]["trajectory"] == "turns around"

@@ -53,6 +53,7 @@ def _plan(request):
         parts = {k: given.get(k, V.IDLE[k]) for k in PARTS}
         return [{"text": _styled("", said) or None, "parts": parts, "weight": 1.0}]
     d = decompose(text, style=said)
+    d["periods"] = _back_after_around(d["periods"])
     periods = _as_trained(d["periods"])
     # a walk and its turn joined by "and" stay the data's one turning walk (its takes start
     # them); a turn said after it ("then", "before", a comma), beside other periods or around
@@ -933,6 +934,24 @@ def says_order(text):
     words = re.findall(r"[a-z']+|[,.;!?]", normalise(text or "").rstrip(" .,;!?"))
     return any(tuple(words[k:k + len(m)]) == m for m in ORDER_MARKERS
                for k in range(len(words)))
+
+
+def _back_after_around(periods):
+    """The periods with a gait said "back" right after a turn around going forward, the way
+    it came ("does an about-face, marches four steps back", "turns around and runs back"):
+    the decomposer reads "back" as backward (and a run backward as a quick walk)."""
+    out = list(periods)
+    for k in range(1, len(out)):
+        p, said = out[k], _words(out[k]["text"])
+        if out[k - 1]["parts"].get("trajectory") != TURNS[2][0]["trajectory"] or \
+                "back" not in said or said & {"backward", "backwards"}:
+            continue
+        legs = {t: p["parts"][t].replace("backward", "forward", 1) for t in LEGS}
+        if said & RUN_WORDS:                            # "runs back": a run, not a quick walk
+            legs = {t: V.content_parts("run")[t] for t in LEGS}
+        if legs != {t: p["parts"][t] for t in LEGS}:
+            out[k] = dict(p, parts=dict(p["parts"], **legs))
+    return out
 
 
 def _as_trained(periods, merge=True):

@@ -94,12 +94,20 @@ _TOKEN = re.compile(r"\d+(?:\.\d+)?|[^\W\d_]+(?:-[^\W\d_]+)*|[.,;!?°]")
 
 # "hangs a left", "made a right", "take a left": a turn said as a driver says it ("makes a left
 # turn" is the parser's already); not "takes a left step", "made a right hand gesture".
-_TURN_FORMS = {**dict.fromkeys(("hang", "make", "take", "hook"), "turn"),
-               **dict.fromkeys(("hangs", "makes", "takes", "hooks"), "turns"),
-               **dict.fromkeys(("hanging", "making", "taking", "hooking"), "turning"),
-               **dict.fromkeys(("hung", "hanged", "made", "took", "hooked"), "turned")}
-_TURN_IDIOM = re.compile(r"\b(" + "|".join(_TURN_FORMS) + r") a (left|right)\b(?! (?:turn|hand"
-                         r"|arm|foot|leg|step|side|kick|punch|jab|hook)s?\b)")
+# So are "cuts left", "turns to face right", "turns to face the other way" and "does an
+# about-face" ("an about-face": turns around).
+_TURN_FORMS = {**dict.fromkeys(("hang", "make", "take", "hook", "do", "cut"), "turn"),
+               **dict.fromkeys(("hangs", "makes", "takes", "hooks", "does", "cuts"), "turns"),
+               **dict.fromkeys(("hanging", "making", "taking", "hooking", "doing", "cutting"),
+                               "turning"),
+               **dict.fromkeys(("hung", "hanged", "made", "took", "hooked", "did"), "turned")}
+_TURN_IDIOM = re.compile(r"\b(" + "|".join(w for w in _TURN_FORMS if not w.startswith(("do", "di")))
+                         + r")(?: a)? (left|right)\b(?! (?:turn|hand|arm|foot|leg|step|side|kick"
+                         r"|punch|jab|hook)s?\b)")
+_TO_FACE = re.compile(r"\b(turn|turns|turning|turned) to face (?:the )?(?:(left|right)|(other way"
+                      r"|opposite way|other direction))\b")
+_ABOUT_FACE = re.compile(r"\b(?:(do|does|did|doing|make|makes|made|making) )?(?:an? )?about[- ]face"
+                         r"\b")
 
 
 def normalise(text):
@@ -114,6 +122,8 @@ def normalise(text):
     text = re.sub(r"\bw/(?=\s|[a-z])", "with ", text)     # "walking w/ pride"
     text = re.sub(r"'(s|re|ll|d|ve|m)\b", "", text)
     text = _TURN_IDIOM.sub(lambda m: f"{_TURN_FORMS[m.group(1)]} {m.group(2)}", text)
+    text = _TO_FACE.sub(lambda m: f"{m.group(1)} {m.group(2) or 'around'}", text)
+    text = _ABOUT_FACE.sub(lambda m: f"{_TURN_FORMS.get(m.group(1), 'turn')} around", text)
     text = "".join(c if c.isalnum() or c in " .,;!?'-°" else " " for c in text)
     return " ".join(text.split())
 
