@@ -486,6 +486,7 @@ def turning_path(request, periods):
     around; else None."""
     if (request.trajectory is not None or request.edit is not None
             or request.keyframes is not None or request.loop or not periods
+            or not any(_turn_side(p) for p in periods)
             or len(periods) < 2 and _turn_side(periods[0]) != "around"):
         return None
     seconds, style = float(request.seconds), style_of(request)
@@ -511,8 +512,6 @@ def turning_path(request, periods):
         out = move[2] if side is None else out
         kinds.append((side, paced_speed(move[1], style, p["text"]), move[2],
                       p.get("steps") is not None))
-    if not any(k and k[0] for k in kinds):
-        return None
     turns, spots = {}, set()
     for i, kind in enumerate(kinds):
         if not (kind and kind[0]):
