@@ -45,7 +45,10 @@ UNGUIDED_STEPS = 1
 # before. Requests with known values or a loop stay guided to the end: along a path a
 # backward walk skated more (tools/path_check.py, 6 seeds: backward arc 0.021 -> 0.059, line
 # 0.007 -> 0.018). A bank start's render (memory.RENDER_STRENGTH, below the floor) runs the
-# text's rows alone.
+# text's rows alone. So does a turning path the request's words imply (compose.turning_path;
+# forward gaits): tests/data/phrasings_turns.json 0.874 -> 0.879, phrasings_turns_B.json 0.741
+# -> 0.729, phrasings_sequences.json 0.933 and its gliding feet (tools/turn_check.py --file)
+# as guided to the end, in 0.85x the time.
 GUIDANCE_FLOOR = 0.3
 # A regional edit starts from a draft: the edited parts generated freely (nothing known, the
 # edit's text), pasted on the base and noised to this level, then denoised with the base known
@@ -149,7 +152,8 @@ def generate(request, progress=None, model=None, init=None, strength=memory.STRE
         known = np.where(keep[None], draft, known[None])
         mask = np.repeat((mask | keep)[None], len(seeds), 0)
     x = _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                        x_init, strength, span, _unguided(req))
+                        x_init, strength, span, _unguided(req), floor=GUIDANCE_FLOOR if (
+                            implied or {}).get("facing") == "path" else None)
     if starts is not None:
         x += _render_error(model, req, known, mask, vec, null, frame_period, seeds, x_init, x)
     t2 = time.perf_counter()
@@ -459,10 +463,12 @@ def _constraints(req, L, n_out, fps_m, fps_out, turned=0.0):
 
 
 def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, progress,
-                    x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0, steps=None):
+                    x_init=None, strength=1.0, span=(0.05, 0.95), unguided=0, steps=None,
+                    floor=None):
     """(K, L, F) features in the constraints' ground frame, window by window; x_init (K, L,
     F): where to start from (SDEdit at `strength`); progress is reported over `span`; steps:
-    the sampler's (start_steps of the request's when None)."""
+    the sampler's (start_steps of the request's when None); floor: the guidance floor
+    (GUIDANCE_FLOOR where nothing is known and no loop when None)."""
     if x_init is None:
         strength = 1.0
     steps = steps or start_steps(req.steps, strength)
@@ -514,7 +520,8 @@ def _sample_windows(model, req, known, mask, vec, null, frame_period, seeds, pro
                           guidance=guidance_per_channel(req.guidance), init=init, tie=tie,
                           strength=strength,
                           progress=progress, progress_span=wspan, unguided=unguided,
-                          floor=GUIDANCE_FLOOR if _free(req) and not req.loop else 0.0)
+                          floor=floor if floor is not None else
+                          GUIDANCE_FLOOR if _free(req) and not req.loop else 0.0)
         for k, (o, y) in enumerate(frames):
             x[k, a:b] = R.unframe(xs[k], o, y)
     return x
