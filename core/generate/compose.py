@@ -74,18 +74,15 @@ def _plan(request):
         parts = {k: given.get(k, V.IDLE[k] if unknown else p["parts"][k]) for k in PARTS}
         out.append({"text": glob, "parts": _stepping(parts, given), "weight": float(p["weight"]),
                     **({"turn": p["turn"]} if "turn" in p else {}),
-                    **({"returns": True} if _words(p["text"]) & RETURN_WORDS else {})})
+                    **({"returns": True} if _returns(p) else {})})
     return out
 
 
-# A gait that goes "away" or "off" in its period's phrase goes forward (the parser's way):
-# said as the user said it, the network slid the feet ("a person bows, then walks away":
-# 0.5 steps a second against the data's 1.8); the data's captions say "forward".
-# So does a gait said "back" that goes forward ("turns around and walks back"): the data's
-# "back" is a backward walk.
+# A gait that goes "away", "off" or "back" in its period's phrase and forward in its parts (the
+# parser's way) is said "forward": said as the user said it, the network slid the feet ("a
+# person bows, then walks away": under one step a second against the data's 1.8), and the
+# data's "back" is a backward walk; the data's captions say "forward".
 AWAY_WORDS = ("away", "off", "back")
-
-
 AWAY_AFTER = {"to", "toward", "towards", "again", "home"}   # "walks back to the start"
 
 
@@ -499,8 +496,7 @@ def turning_path(request, periods):
             kinds.append(None)
             continue
         move = straight_move(p) if side is None else ("forward", "walk", None)
-        returns = p.get("returns", bool(_words(p["text"]) & RETURN_WORDS))   # (_plan's)
-        if any(k and k[0] == "around" for k in kinds) and returns and _gait(
+        if any(k and k[0] == "around" for k in kinds) and _returns(p) and _gait(
                 p["parts"]) and p["parts"]["trajectory"].startswith(WALK["trajectory"]):
             move = ("forward", _gait(p["parts"]), out)    # "... turns around and walks back":
             # as far as it came, where that was said
@@ -548,6 +544,12 @@ def turning_path(request, periods):
     points = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)])
     return {"points": np.round(points, 4).tolist(), "times": np.round(t / seconds, 6).tolist(),
             "facing": "path"}
+
+
+def _returns(period):
+    """Whether a period's phrase says it goes back ("walks back"): _plan's mark, as its phrase
+    said it before _forward_said, or RETURN_WORDS in the phrase of a decomposer's period."""
+    return period.get("returns", bool(_words(period["text"]) & RETURN_WORDS))
 
 
 def _ramped(speed, moving, dt):
@@ -918,6 +920,7 @@ def parts_sentence(parts, style=None):
 TURNS = [(V.action_parts("turn", direction=side)[0], V.content_parts(f"walk-turn-{turn}"),
           verb_phrases({"content": f"walk-turn-{turn}"})[0], side)
          for side, turn in (("left", "left"), ("right", "right"), ("around", "left"))]
+AROUND = V.action_parts("turn", direction="around")[0]["trajectory"]   # the decomposer's
 WALK = V.content_parts("walk")
 LEGS = ("left_leg", "right_leg", "trajectory")
 
@@ -942,7 +945,7 @@ def _back_after_around(periods):
     out = list(periods)
     for k in range(1, len(out)):
         p, said = out[k], _words(out[k]["text"])
-        if out[k - 1]["parts"].get("trajectory") != TURNS[2][0]["trajectory"] or \
+        if out[k - 1]["parts"].get("trajectory") != AROUND or \
                 "back" not in said or said & {"backward", "backwards"}:
             continue
         legs = {t: p["parts"][t].replace("backward", "forward", 1) for t in LEGS}

@@ -96,14 +96,14 @@ _TOKEN = re.compile(r"\d+(?:\.\d+)?|[^\W\d_]+(?:-[^\W\d_]+)*|[.,;!?°]")
 # turn" is the parser's already); not "takes a left step", "made a right hand gesture".
 # So are "cuts left", "turns to face right", "turns to face the other way" and "does an
 # about-face" ("an about-face": turns around).
-_TURN_FORMS = {**dict.fromkeys(("hang", "make", "take", "hook", "do", "cut"), "turn"),
-               **dict.fromkeys(("hangs", "makes", "takes", "hooks", "does", "cuts"), "turns"),
-               **dict.fromkeys(("hanging", "making", "taking", "hooking", "doing", "cutting"),
-                               "turning"),
-               **dict.fromkeys(("hung", "hanged", "made", "took", "hooked", "did"), "turned")}
-_TURN_IDIOM = re.compile(r"\b(" + "|".join(w for w in _TURN_FORMS if not w.startswith(("do", "di")))
-                         + r")(?: a)? (left|right)\b(?! (?:turn|hand|arm|foot|leg|step|side|kick"
-                         r"|punch|jab|hook)s?\b)")
+_DRIVE_FORMS = {**dict.fromkeys(("hang", "make", "take", "hook", "cut"), "turn"),
+                **dict.fromkeys(("hangs", "makes", "takes", "hooks", "cuts"), "turns"),
+                **dict.fromkeys(("hanging", "making", "taking", "hooking", "cutting"), "turning"),
+                **dict.fromkeys(("hung", "hanged", "made", "took", "hooked"), "turned")}
+_TURN_FORMS = {**_DRIVE_FORMS, "do": "turn", "does": "turns", "doing": "turning",
+               "did": "turned"}                             # "does an about-face"
+_TURN_IDIOM = re.compile(r"\b(" + "|".join(_DRIVE_FORMS) + r")(?: a)? (left|right)\b(?! (?:turn"
+                         r"|hand|arm|foot|leg|step|side|kick|punch|jab|hook)s?\b)")
 _TO_FACE = re.compile(r"\b(turn|turns|turning|turned) to face (?:the )?(?:(left|right)|(other way"
                       r"|opposite way|other direction))\b")
 _ABOUT_FACE = re.compile(r"\b(?:(do|does|did|doing|make|makes|made|making) )?(?:an? )?about[- ]face"
